@@ -199,142 +199,142 @@ pub mod linear {
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let lyapunov_t0 = e_p_0 * e_p_0;
-        let lyapunov_t1 = 0.5 * lyapunov_t0;
-        let lyapunov_w1_t0 = 2.0 * params.k1;
-        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let lyapunov_t2 = dv_pv_de_v2_t0 * e_v_0;
-        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
-        let lyapunov_w2 = 1.0 / params.k1;
-        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
-        let lyapunov_t4 = e_v_0 * dv_pv_de_v2_t1;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov = lyapunov_t3 + lyapunov_t5;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let lyapunov_t6 = e_p_1 * e_p_1;
-        let lyapunov_t7 = 0.5 * lyapunov_t6;
-        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let lyapunov_t8 = dv_pv_de_v2_t2 * e_v_1;
-        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
-        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
-        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
-        let lyapunov_t11 = 0.5 * lyapunov_t10;
-        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
         let force_t0 = e_p_0 * params.k1;
+        let e_v_0 = state.v[0] - p_star[1][0];
         let force_t1 = params.k2 * e_v_0;
         let force_t2 = force_t0 + force_t1;
-        let force_0 = p_star[2][0] - force_t2;
-        let r_star_t0 = force_0 * force_0;
+        let e_p_1 = state.p[1] - p_star[0][1];
         let force_t3 = e_p_1 * params.k1;
+        let e_v_1 = state.v[1] - p_star[1][1];
         let force_t4 = params.k2 * e_v_1;
         let force_t5 = force_t3 + force_t4;
         let force_t6 = params.g - force_t5;
         let force_1 = p_star[2][1] + force_t6;
-        let r_star_t1 = force_1 * force_1;
-        let r_star_t2 = r_star_t0 + r_star_t1;
-        let r_star_t3 = libm::sqrt(r_star_t2);
-        let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t12 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t13 = r_1 * r_star_1;
-        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
-        let lyapunov_t15 = 1.0 - lyapunov_t14;
-        let lyapunov_t16 = params.w * lyapunov_t15;
-        let lyapunov_3 = v_pv2 + lyapunov_t16;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
+        let force_0 = p_star[2][0] - force_t2;
+        let thrust_t0 = libm::sin(state.theta);
         let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cos(state.theta);
         let thrust_t2 = r_1 * force_1;
         let thrust = thrust_t2 - thrust_t1;
         let force_dot_t0 = thrust_t0 * thrust;
         let force_dot_t1 = p_star[2][0] + force_dot_t0;
-        let lyapunov_dot_t3 = dv_pv_de_v2_t0 * force_dot_t1;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 - lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t1 * dv_pv_de_v2_t1;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t1;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = -0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let force_dot_t2 = r_1 * thrust;
-        let force_dot_t3 = force_dot_t2 - params.g;
-        let force_dot_t4 = force_dot_t3 - p_star[2][1];
-        let lyapunov_dot_t15 = dv_pv_de_v2_t2 * force_dot_t4;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t4 * dv_pv_de_v2_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t4;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t5 = params.k1 * e_v_1;
-        let force_dot_t6 = params.k2 * force_dot_t4;
-        let force_dot_t7 = force_dot_t5 + force_dot_t6;
-        let force_dot_1 = p_star[3][1] - force_dot_t7;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t8 = params.k1 * e_v_0;
-        let force_dot_t9 = params.k2 * force_dot_t1;
-        let force_dot_t10 = force_dot_t8 - force_dot_t9;
-        let force_dot_0 = p_star[3][0] - force_dot_t10;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
+        let force_dot_t2 = params.k2 * force_dot_t1;
+        let force_dot_t3 = params.k1 * e_v_0;
+        let force_dot_t4 = force_dot_t3 - force_dot_t2;
+        let force_dot_t5 = r_1 * thrust;
+        let force_dot_t6 = force_dot_t5 - params.g;
+        let force_dot_t7 = force_dot_t6 - p_star[2][1];
+        let force_dot_t8 = params.k2 * force_dot_t7;
+        let force_dot_t9 = params.k1 * e_v_1;
+        let force_dot_t10 = force_dot_t9 + force_dot_t8;
+        let force_dot_1 = p_star[3][1] - force_dot_t10;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrt(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_1 = force_1 * r_star_t4;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
         let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t1;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
         let dv_pv_de_v2_1 = dv_pv_de_v2_t2 + dv_pv_de_v2_t3;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t25 = r_1 * omega;
-        let lyapunov_dot_t26 = r_star_0 * lyapunov_dot_t25;
-        let lyapunov_dot_t27 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t28 = lyapunov_dot_t26 + lyapunov_dot_t27;
-        let lyapunov_dot_t29 = thrust_t0 * omega;
-        let lyapunov_dot_t30 = r_star_1 * lyapunov_dot_t29;
-        let lyapunov_dot_t31 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t32 = lyapunov_dot_t31 - lyapunov_dot_t30;
-        let lyapunov_dot_t33 = lyapunov_dot_t32 - lyapunov_dot_t28;
-        let lyapunov_dot_t34 = params.w * lyapunov_dot_t33;
-        let lyapunov_dot = lyapunov_dot_t24 - lyapunov_dot_t34;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
-        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k_r * params.w;
-        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t3 * omega_t2;
-        let lyapunov_dot_formula_t5 = omega_t2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_t0 = r_1 * omega;
+        let lyapunov_dot_t1 = r_star_0 * lyapunov_dot_t0;
+        let lyapunov_dot_t2 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t3 = lyapunov_dot_t1 + lyapunov_dot_t2;
+        let lyapunov_dot_t4 = thrust_t0 * omega;
+        let lyapunov_dot_t5 = r_star_1 * lyapunov_dot_t4;
+        let lyapunov_dot_t6 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t7 = lyapunov_dot_t6 - lyapunov_dot_t5;
+        let lyapunov_dot_t8 = lyapunov_dot_t7 - lyapunov_dot_t3;
+        let lyapunov_dot_t9 = lyapunov_w2 * force_dot_t1;
+        let lyapunov_dot_t10 = e_v_0 * lyapunov_dot_t9;
+        let lyapunov_dot_t11 = force_dot_t1 * dv_pv_de_v2_t1;
+        let lyapunov_dot_t12 = lyapunov_dot_t11 + lyapunov_dot_t10;
+        let lyapunov_dot_t13 = dv_pv_de_v2_t0 * force_dot_t1;
+        let lyapunov_dot_t14 = lyapunov_w1 * e_v_0;
+        let lyapunov_dot_t15 = e_v_0 * lyapunov_dot_t14;
+        let lyapunov_dot_t16 = lyapunov_dot_t15 - lyapunov_dot_t13;
+        let lyapunov_dot_t17 = e_p_0 * e_v_0;
+        let lyapunov_dot_t18 = lyapunov_dot_t17 + lyapunov_dot_t16;
+        let lyapunov_dot_t19 = -0.5 * lyapunov_dot_t12;
+        let lyapunov_dot_t20 = lyapunov_dot_t18 + lyapunov_dot_t19;
+        let lyapunov_dot_t21 = lyapunov_w2 * force_dot_t7;
+        let lyapunov_dot_t22 = e_v_1 * lyapunov_dot_t21;
+        let lyapunov_dot_t23 = force_dot_t7 * dv_pv_de_v2_t3;
+        let lyapunov_dot_t24 = lyapunov_dot_t23 + lyapunov_dot_t22;
+        let lyapunov_dot_t25 = dv_pv_de_v2_t2 * force_dot_t7;
+        let lyapunov_dot_t26 = lyapunov_w1 * e_v_1;
+        let lyapunov_dot_t27 = e_v_1 * lyapunov_dot_t26;
+        let lyapunov_dot_t28 = lyapunov_dot_t27 + lyapunov_dot_t25;
+        let lyapunov_dot_t29 = e_p_1 * e_v_1;
+        let lyapunov_dot_t30 = lyapunov_dot_t29 + lyapunov_dot_t28;
+        let lyapunov_dot_t31 = 0.5 * lyapunov_dot_t24;
+        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+        let lyapunov_dot_t33 = lyapunov_dot_t20 + lyapunov_dot_t32;
+        let lyapunov_dot_t34 = params.w * lyapunov_dot_t8;
+        let lyapunov_dot = lyapunov_dot_t33 - lyapunov_dot_t34;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = dv_pv_de_v2_t0 * e_v_0;
+        let lyapunov_t4 = e_p_0 * e_p_0;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_t6 = lyapunov_t5 + lyapunov_t3;
+        let lyapunov_t7 = e_v_0 * dv_pv_de_v2_t1;
+        let lyapunov_t8 = 0.5 * lyapunov_t7;
+        let lyapunov = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t9 = dv_pv_de_v2_t2 * e_v_1;
+        let lyapunov_t10 = e_p_1 * e_p_1;
+        let lyapunov_t11 = 0.5 * lyapunov_t10;
+        let lyapunov_t12 = lyapunov_t11 + lyapunov_t9;
+        let lyapunov_t13 = e_v_1 * dv_pv_de_v2_t3;
+        let lyapunov_t14 = 0.5 * lyapunov_t13;
+        let lyapunov_2 = lyapunov_t12 + lyapunov_t14;
+        let lyapunov_t15 = 1.0 - lyapunov_t2;
+        let lyapunov_t16 = params.w * lyapunov_t15;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_3 = v_pv2 + lyapunov_t16;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = params.k2 * lyapunov;
+        let lyapunov_dot_formula_t4 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t5 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t2;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t6;
         Outputs {
             force: [force_0, force_1],
@@ -356,142 +356,142 @@ pub mod linear {
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
         let e_p_0 = state.p[0] - p_star[0][0];
-        let lyapunov_t0 = e_p_0 * e_p_0;
-        let lyapunov_t1 = 0.5 * lyapunov_t0;
-        let lyapunov_w1_t0 = 2.0 * params.k1;
-        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let lyapunov_t2 = dv_pv_de_v2_t0 * e_v_0;
-        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
-        let lyapunov_w2 = 1.0 / params.k1;
-        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
-        let lyapunov_t4 = e_v_0 * dv_pv_de_v2_t1;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov = lyapunov_t3 + lyapunov_t5;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let lyapunov_t6 = e_p_1 * e_p_1;
-        let lyapunov_t7 = 0.5 * lyapunov_t6;
-        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let lyapunov_t8 = dv_pv_de_v2_t2 * e_v_1;
-        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
-        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
-        let lyapunov_t10 = e_v_1 * dv_pv_de_v2_t3;
-        let lyapunov_t11 = 0.5 * lyapunov_t10;
-        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
         let force_t0 = e_p_0 * params.k1;
+        let e_v_0 = state.v[0] - p_star[1][0];
         let force_t1 = params.k2 * e_v_0;
         let force_t2 = force_t0 + force_t1;
-        let force_0 = p_star[2][0] - force_t2;
-        let r_star_t0 = force_0 * force_0;
+        let e_p_1 = state.p[1] - p_star[0][1];
         let force_t3 = e_p_1 * params.k1;
+        let e_v_1 = state.v[1] - p_star[1][1];
         let force_t4 = params.k2 * e_v_1;
         let force_t5 = force_t3 + force_t4;
         let force_t6 = params.g - force_t5;
         let force_1 = p_star[2][1] + force_t6;
-        let r_star_t1 = force_1 * force_1;
-        let r_star_t2 = r_star_t0 + r_star_t1;
-        let r_star_t3 = libm::sqrtf(r_star_t2);
-        let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t12 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
-        let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t13 = r_1 * r_star_1;
-        let lyapunov_t14 = lyapunov_t13 - lyapunov_t12;
-        let lyapunov_t15 = 1.0 - lyapunov_t14;
-        let lyapunov_t16 = params.w * lyapunov_t15;
-        let lyapunov_3 = v_pv2 + lyapunov_t16;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
+        let force_0 = p_star[2][0] - force_t2;
+        let thrust_t0 = libm::sinf(state.theta);
         let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cosf(state.theta);
         let thrust_t2 = r_1 * force_1;
         let thrust = thrust_t2 - thrust_t1;
         let force_dot_t0 = thrust_t0 * thrust;
         let force_dot_t1 = p_star[2][0] + force_dot_t0;
-        let lyapunov_dot_t3 = dv_pv_de_v2_t0 * force_dot_t1;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 - lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t1 * dv_pv_de_v2_t1;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t1;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = -0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let force_dot_t2 = r_1 * thrust;
-        let force_dot_t3 = force_dot_t2 - params.g;
-        let force_dot_t4 = force_dot_t3 - p_star[2][1];
-        let lyapunov_dot_t15 = dv_pv_de_v2_t2 * force_dot_t4;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t4 * dv_pv_de_v2_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t4;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t5 = params.k1 * e_v_1;
-        let force_dot_t6 = params.k2 * force_dot_t4;
-        let force_dot_t7 = force_dot_t5 + force_dot_t6;
-        let force_dot_1 = p_star[3][1] - force_dot_t7;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t8 = params.k1 * e_v_0;
-        let force_dot_t9 = params.k2 * force_dot_t1;
-        let force_dot_t10 = force_dot_t8 - force_dot_t9;
-        let force_dot_0 = p_star[3][0] - force_dot_t10;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
+        let force_dot_t2 = params.k2 * force_dot_t1;
+        let force_dot_t3 = params.k1 * e_v_0;
+        let force_dot_t4 = force_dot_t3 - force_dot_t2;
+        let force_dot_t5 = r_1 * thrust;
+        let force_dot_t6 = force_dot_t5 - params.g;
+        let force_dot_t7 = force_dot_t6 - p_star[2][1];
+        let force_dot_t8 = params.k2 * force_dot_t7;
+        let force_dot_t9 = params.k1 * e_v_1;
+        let force_dot_t10 = force_dot_t9 + force_dot_t8;
+        let force_dot_1 = p_star[3][1] - force_dot_t10;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = libm::sqrtf(r_star_t2);
+        let r_star_t4 = 1.0 / r_star_t3;
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = r_star_t4 * force_dot_1;
+        let r_star_dot_t9 = force_1 * r_star_dot_t5;
+        let r_star_dot_1 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_1 = force_1 * r_star_t4;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let lyapunov_w1_t0 = 2.0 * params.k1;
+        let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
+        let dv_pv_de_v2_t0 = e_p_0 * lyapunov_w1;
+        let lyapunov_w2 = 1.0 / params.k1;
+        let dv_pv_de_v2_t1 = lyapunov_w2 * e_v_0;
         let dv_pv_de_v2_0 = dv_pv_de_v2_t0 + dv_pv_de_v2_t1;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let dv_pv_de_v2_t2 = e_p_1 * lyapunov_w1;
+        let dv_pv_de_v2_t3 = lyapunov_w2 * e_v_1;
         let dv_pv_de_v2_1 = dv_pv_de_v2_t2 + dv_pv_de_v2_t3;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
         let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t25 = r_1 * omega;
-        let lyapunov_dot_t26 = r_star_0 * lyapunov_dot_t25;
-        let lyapunov_dot_t27 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t28 = lyapunov_dot_t26 + lyapunov_dot_t27;
-        let lyapunov_dot_t29 = thrust_t0 * omega;
-        let lyapunov_dot_t30 = r_star_1 * lyapunov_dot_t29;
-        let lyapunov_dot_t31 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t32 = lyapunov_dot_t31 - lyapunov_dot_t30;
-        let lyapunov_dot_t33 = lyapunov_dot_t32 - lyapunov_dot_t28;
-        let lyapunov_dot_t34 = params.w * lyapunov_dot_t33;
-        let lyapunov_dot = lyapunov_dot_t24 - lyapunov_dot_t34;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
-        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k_r * params.w;
-        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t3 * omega_t2;
-        let lyapunov_dot_formula_t5 = omega_t2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t5;
+        let lyapunov_dot_t0 = r_1 * omega;
+        let lyapunov_dot_t1 = r_star_0 * lyapunov_dot_t0;
+        let lyapunov_dot_t2 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t3 = lyapunov_dot_t1 + lyapunov_dot_t2;
+        let lyapunov_dot_t4 = thrust_t0 * omega;
+        let lyapunov_dot_t5 = r_star_1 * lyapunov_dot_t4;
+        let lyapunov_dot_t6 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t7 = lyapunov_dot_t6 - lyapunov_dot_t5;
+        let lyapunov_dot_t8 = lyapunov_dot_t7 - lyapunov_dot_t3;
+        let lyapunov_dot_t9 = lyapunov_w2 * force_dot_t1;
+        let lyapunov_dot_t10 = e_v_0 * lyapunov_dot_t9;
+        let lyapunov_dot_t11 = force_dot_t1 * dv_pv_de_v2_t1;
+        let lyapunov_dot_t12 = lyapunov_dot_t11 + lyapunov_dot_t10;
+        let lyapunov_dot_t13 = dv_pv_de_v2_t0 * force_dot_t1;
+        let lyapunov_dot_t14 = lyapunov_w1 * e_v_0;
+        let lyapunov_dot_t15 = e_v_0 * lyapunov_dot_t14;
+        let lyapunov_dot_t16 = lyapunov_dot_t15 - lyapunov_dot_t13;
+        let lyapunov_dot_t17 = e_p_0 * e_v_0;
+        let lyapunov_dot_t18 = lyapunov_dot_t17 + lyapunov_dot_t16;
+        let lyapunov_dot_t19 = -0.5 * lyapunov_dot_t12;
+        let lyapunov_dot_t20 = lyapunov_dot_t18 + lyapunov_dot_t19;
+        let lyapunov_dot_t21 = lyapunov_w2 * force_dot_t7;
+        let lyapunov_dot_t22 = e_v_1 * lyapunov_dot_t21;
+        let lyapunov_dot_t23 = force_dot_t7 * dv_pv_de_v2_t3;
+        let lyapunov_dot_t24 = lyapunov_dot_t23 + lyapunov_dot_t22;
+        let lyapunov_dot_t25 = dv_pv_de_v2_t2 * force_dot_t7;
+        let lyapunov_dot_t26 = lyapunov_w1 * e_v_1;
+        let lyapunov_dot_t27 = e_v_1 * lyapunov_dot_t26;
+        let lyapunov_dot_t28 = lyapunov_dot_t27 + lyapunov_dot_t25;
+        let lyapunov_dot_t29 = e_p_1 * e_v_1;
+        let lyapunov_dot_t30 = lyapunov_dot_t29 + lyapunov_dot_t28;
+        let lyapunov_dot_t31 = 0.5 * lyapunov_dot_t24;
+        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+        let lyapunov_dot_t33 = lyapunov_dot_t20 + lyapunov_dot_t32;
+        let lyapunov_dot_t34 = params.w * lyapunov_dot_t8;
+        let lyapunov_dot = lyapunov_dot_t33 - lyapunov_dot_t34;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = dv_pv_de_v2_t0 * e_v_0;
+        let lyapunov_t4 = e_p_0 * e_p_0;
+        let lyapunov_t5 = 0.5 * lyapunov_t4;
+        let lyapunov_t6 = lyapunov_t5 + lyapunov_t3;
+        let lyapunov_t7 = e_v_0 * dv_pv_de_v2_t1;
+        let lyapunov_t8 = 0.5 * lyapunov_t7;
+        let lyapunov = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t9 = dv_pv_de_v2_t2 * e_v_1;
+        let lyapunov_t10 = e_p_1 * e_p_1;
+        let lyapunov_t11 = 0.5 * lyapunov_t10;
+        let lyapunov_t12 = lyapunov_t11 + lyapunov_t9;
+        let lyapunov_t13 = e_v_1 * dv_pv_de_v2_t3;
+        let lyapunov_t14 = 0.5 * lyapunov_t13;
+        let lyapunov_2 = lyapunov_t12 + lyapunov_t14;
+        let lyapunov_t15 = 1.0 - lyapunov_t2;
+        let lyapunov_t16 = params.w * lyapunov_t15;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_3 = v_pv2 + lyapunov_t16;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = params.k2 * lyapunov;
+        let lyapunov_dot_formula_t4 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t5 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t2;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t6;
         Outputs {
             force: [force_0, force_1],
@@ -519,394 +519,380 @@ pub mod bounded_thesis {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7, lyapunov_dot_t17): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
-            let sigma_int_t0 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let sigma_int_t1 = e_p_0 * e_p_0;
-            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
-            let sigma_int_t3 = e_p_0 * sigma_int_t2;
-            let sigma_int_t4 = -0.5 * sigma_int_t2;
-            let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_0 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
-                let knee_u = -1.5 - e_p_0;
-                let knee_t0 = knee_u * knee_u;
-                let knee_t1 = knee_u * knee_t0;
-                let knee_t2 = 1.0 + knee_t1;
-                let knee_t3 = knee_t0 * knee_t0;
-                let knee_t4 = 0.5 * knee_t3;
-                let knee = knee_t2 + knee_t4;
-                let u_sigma_t0 = -knee;
-                let u_d_sigma_t0 = -3.0 * knee_t0;
-                let u_d_sigma_t1 = -2.0 * knee_t1;
-                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
-                let u_d_sigma_t3 = -u_d_sigma_t2;
-                let sigma_int_t6 = -0.1 * sigma_int_t3;
-                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
-                let sigma_int_t8 = -0.75 * sigma_int_t5;
-                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
-                let sigma_int_t10 = -0.15625 * e_p_0;
-                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
-                let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
-                let force_dot_t0 = knee_u + knee_t0;
-                let force_dot_t1 = -6.0 * force_dot_t0;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1, lyapunov_dot_t8)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
-                    let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let knee_u_2 = e_p_0 - 1.5;
-                        let knee_t5 = knee_u_2 * knee_u_2;
-                        let knee_t6 = knee_u_2 * knee_t5;
-                        let knee_t7 = 1.0 + knee_t6;
-                        let knee_t8 = knee_t5 * knee_t5;
-                        let knee_t9 = 0.5 * knee_t8;
-                        let knee_2 = knee_t7 + knee_t9;
-                        let u_d_sigma_t4 = 3.0 * knee_t5;
-                        let u_d_sigma_t5 = 2.0 * knee_t6;
-                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                        let sigma_int_t14 = 0.15625 * e_p_0;
-                        let sigma_int_t15 = 0.75 * sigma_int_t5;
-                        let sigma_int_t16 = 0.1 * sigma_int_t3;
-                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
-                        let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
-                        let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
-                        let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
-                        let force_dot_t2 = knee_u_2 + knee_t5;
-                        let force_dot_t3 = 6.0 * force_dot_t2;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3, lyapunov_dot_t13)
-                    } else {
-                        let sigma_int_t21 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14)
-                };
-                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15)
-            };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16)
-        };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t0 = e_v_0 * e_v_0;
-        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t0 = e_v_1 * e_v_1;
+        let omega_1_excess_t1 = e_v_1 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let omega_1_excess_t3 = 28.0 * e_v_1;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f64, f64, f64) = if e_v_0 < -2.0 {
+        let force_dot_t0 = 24.0 * e_v_1;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
             let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
             let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_0;
+            let u_d_omega_t1 = 36.0 * e_v_1;
             let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
             let u_d_omega_t3 = 28.0 + u_d_omega_t2;
             let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
-            let force_dot_t9 = 36.0 + force_dot_t8;
-            let force_dot_t10 = 0.041666666666666664 * force_dot_t9;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f64, f64, f64) = if e_v_0 < -1.0 {
-                let switch_9 = 1.0 + e_v_0;
-                let omega_1_excess_t9 = switch_9 * switch_9;
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_1 < -1.0 {
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t9 = switch_17 * switch_17;
+                let u_d_omega_t5 = switch_17 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
                 let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_9 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
-                let force_dot_t11 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
+                let force_dot_t3 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_10 = e_v_0 - 1.0;
-                        let omega_1_excess_t12 = switch_10 * switch_10;
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t12 = switch_18 * switch_18;
+                        let u_d_omega_t7 = switch_18 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
                         let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
-                        let force_dot_t12 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t12)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
                         let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_0;
+                        let u_d_omega_t9 = -36.0 * e_v_1;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
-                        let force_dot_t13 = force_dot_t8 - 36.0;
-                        let force_dot_t14 = 0.041666666666666664 * force_dot_t13;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t14)
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
                     };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t15)
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
                 };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t16)
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
             };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t17)
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_0 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t26, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t25 = -0.525 - e_p_1;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
-        } else {
-            let sigma_int_t26 = e_p_1 * e_p_1;
-            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
-            let sigma_int_t28 = e_p_1 * sigma_int_t27;
-            let sigma_int_t29 = -0.5 * sigma_int_t27;
-            let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_1 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let knee_u_3 = -1.5 - e_p_1;
-                let knee_t10 = knee_u_3 * knee_u_3;
-                let knee_t11 = knee_u_3 * knee_t10;
-                let knee_t12 = 1.0 + knee_t11;
-                let knee_t13 = knee_t10 * knee_t10;
-                let knee_t14 = 0.5 * knee_t13;
-                let knee_3 = knee_t12 + knee_t14;
-                let u_sigma_t4 = -knee_3;
-                let u_d_sigma_t10 = -3.0 * knee_t10;
-                let u_d_sigma_t11 = -2.0 * knee_t11;
-                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
-                let u_d_sigma_t13 = -u_d_sigma_t12;
-                let sigma_int_t31 = -0.1 * sigma_int_t28;
-                let sigma_int_t32 = sigma_int_t31 + sigma_int_t29;
-                let sigma_int_t33 = -0.75 * sigma_int_t30;
-                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
-                let sigma_int_t35 = -0.15625 * e_p_1;
-                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
-                let sigma_int_t37 = sigma_int_t36 - 0.018750000000000003;
-                let force_dot_t19 = knee_u_3 + knee_t10;
-                let force_dot_t20 = -6.0 * force_dot_t19;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t20, lyapunov_dot_t26)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
-                    let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let knee_u_4 = e_p_1 - 1.5;
-                        let knee_t15 = knee_u_4 * knee_u_4;
-                        let knee_t16 = knee_u_4 * knee_t15;
-                        let knee_t17 = 1.0 + knee_t16;
-                        let knee_t18 = knee_t15 * knee_t15;
-                        let knee_t19 = 0.5 * knee_t18;
-                        let knee_4 = knee_t17 + knee_t19;
-                        let u_d_sigma_t14 = 3.0 * knee_t15;
-                        let u_d_sigma_t15 = 2.0 * knee_t16;
-                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
-                        let sigma_int_t39 = 0.15625 * e_p_1;
-                        let sigma_int_t40 = 0.75 * sigma_int_t30;
-                        let sigma_int_t41 = 0.1 * sigma_int_t28;
-                        let sigma_int_t42 = sigma_int_t29 + sigma_int_t41;
-                        let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
-                        let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
-                        let sigma_int_t45 = sigma_int_t44 - 0.018750000000000003;
-                        let force_dot_t21 = knee_u_4 + knee_t15;
-                        let force_dot_t22 = 6.0 * force_dot_t21;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (knee_4, u_d_sigma_t16, sigma_int_t45, force_dot_t22, lyapunov_dot_t31)
-                    } else {
-                        let sigma_int_t46 = e_p_1 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32)
-                };
-                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33)
-            };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34)
-        };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t23 = e_v_1 * e_v_1;
-        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t27 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f64, f64, f64) = if e_v_1 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t18 = 36.0 * e_v_0;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t28 = 36.0 + force_dot_t27;
-            let force_dot_t29 = 0.041666666666666664 * force_dot_t28;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t29)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f64, f64, f64) = if e_v_1 < -1.0 {
-                let switch_17 = 1.0 + e_v_1;
-                let omega_1_excess_t32 = switch_17 * switch_17;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0 < -1.0 {
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_9 * switch_9;
+                let u_d_omega_t22 = switch_9 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t30 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t30)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t35): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t34): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_18 = e_v_1 - 1.0;
-                        let omega_1_excess_t35 = switch_18 * switch_18;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_10 * switch_10;
+                        let u_d_omega_t24 = switch_10 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t31 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t31)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t32 = force_dot_t27 - 36.0;
-                        let force_dot_t33 = 0.041666666666666664 * force_dot_t32;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t33)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t34)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t35)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t36)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t29, lyapunov_dot_t17): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.525 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let sigma_int_t1 = e_p_0 * e_p_0;
+            let sigma_int_t2 = e_p_0 * sigma_int_t1;
+            let lyapunov_dot_t0 = e_p_0 * sigma_int_t2;
+            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
+            let sigma_int_t3 = sigma_int_t1 * sigma_int_t1;
+            let lyapunov_dot_t2 = sigma_int_t3 + lyapunov_dot_t1;
+            let sigma_int_t4 = e_p_0 * sigma_int_t3;
+            let sigma_int_t5 = -0.5 * sigma_int_t3;
+            let lyapunov_dot_t3 = -2.0 * sigma_int_t2;
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t28, lyapunov_dot_t16): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
+                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
+                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
+                let sigma_int_t6 = -0.1 * sigma_int_t4;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t5;
+                let sigma_int_t8 = -0.75 * sigma_int_t2;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * e_p_0;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let u_d_sigma_t0 = -2.0 * knee_t1;
+                let u_d_sigma_t1 = -3.0 * knee_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 + u_d_sigma_t0;
+                let force_dot_t22 = knee_u + knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
+                let force_dot_t23 = -6.0 * force_dot_t22;
+                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t23, lyapunov_dot_t8)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t27, lyapunov_dot_t15): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t26, lyapunov_dot_t14): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_t5 * knee_t5;
+                        let knee_t7 = 0.5 * knee_t6;
+                        let knee_t8 = knee_u_2 * knee_t5;
+                        let knee_t9 = 1.0 + knee_t8;
+                        let knee_2 = knee_t9 + knee_t7;
+                        let u_d_sigma_t4 = 2.0 * knee_t8;
+                        let u_d_sigma_t5 = 3.0 * knee_t5;
+                        let u_d_sigma_t6 = u_d_sigma_t5 + u_d_sigma_t4;
+                        let lyapunov_dot_t9 = 0.1 * lyapunov_dot_t2;
+                        let lyapunov_dot_t10 = lyapunov_dot_t3 + lyapunov_dot_t9;
+                        let lyapunov_dot_t11 = 2.25 * sigma_int_t1;
+                        let lyapunov_dot_t12 = lyapunov_dot_t11 + lyapunov_dot_t10;
+                        let force_dot_t24 = knee_u_2 + knee_t5;
+                        let sigma_int_t14 = 0.1 * sigma_int_t4;
+                        let sigma_int_t15 = sigma_int_t5 + sigma_int_t14;
+                        let sigma_int_t16 = 0.75 * sigma_int_t2;
+                        let sigma_int_t17 = sigma_int_t16 + sigma_int_t15;
+                        let sigma_int_t18 = 0.15625 * e_p_0;
+                        let sigma_int_t19 = sigma_int_t18 + sigma_int_t17;
+                        let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
+                        let force_dot_t25 = 6.0 * force_dot_t24;
+                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t25, lyapunov_dot_t13)
+                    } else {
+                        let sigma_int_t21 = e_p_0 - 0.525;
+                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t26, lyapunov_dot_t14)
+                };
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t27, lyapunov_dot_t15)
+            };
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t28, lyapunov_dot_t16)
+        };
+        let u_omega = e_v_0 + omega_1_excess_2;
+        let lyapunov_z = u_sigma + u_omega;
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t2 = omega_1_excess_2 * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f64 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t48): (f64, f64) = if lyapunov_z < -1.5 {
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t40): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (sigma_t3, force_dot_t47): (f64, f64) = if lyapunov_z < -0.5 {
-                let knee_u_5 = -1.5 - lyapunov_z;
+            let (sigma_t3, force_dot_t39): (f64, f64) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let force_dot_t30 = -2.0 * knee_t11;
+                let force_dot_t31 = -3.0 * knee_t10;
+                let force_dot_t32 = force_dot_t31 + force_dot_t30;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t33 = -force_dot_t32;
+                (sigma_t0, force_dot_t33)
+            } else {
+                let (sigma_t2, force_dot_t38): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t37): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = knee_t15 * knee_t15;
+                        let knee_t18 = 0.5 * knee_t17;
+                        let knee_t19 = 1.0 + knee_t16;
+                        let knee_4 = knee_t19 + knee_t18;
+                        let force_dot_t34 = 2.0 * knee_t16;
+                        let force_dot_t35 = 3.0 * knee_t15;
+                        let force_dot_t36 = force_dot_t35 + force_dot_t34;
+                        (knee_4, force_dot_t36)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t37)
+                };
+                (sigma_t2, force_dot_t38)
+            };
+            (sigma_t3, force_dot_t39)
+        };
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t48, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+        } else {
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = e_p_1 * sigma_int_t26;
+            let lyapunov_dot_t18 = e_p_1 * sigma_int_t27;
+            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+            let sigma_int_t28 = sigma_int_t26 * sigma_int_t26;
+            let lyapunov_dot_t20 = sigma_int_t28 + lyapunov_dot_t19;
+            let sigma_int_t29 = e_p_1 * sigma_int_t28;
+            let sigma_int_t30 = -0.5 * sigma_int_t28;
+            let lyapunov_dot_t21 = -2.0 * sigma_int_t27;
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
+                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
+                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
+                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
+                let sigma_int_t31 = -0.1 * sigma_int_t29;
+                let sigma_int_t32 = sigma_int_t31 + sigma_int_t30;
+                let sigma_int_t33 = -0.75 * sigma_int_t27;
+                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
+                let sigma_int_t35 = -0.15625 * e_p_1;
+                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
+                let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
+                let u_d_sigma_t10 = -2.0 * knee_t21;
+                let u_d_sigma_t11 = -3.0 * knee_t20;
+                let u_d_sigma_t12 = u_d_sigma_t11 + u_d_sigma_t10;
+                let force_dot_t41 = knee_u_5 + knee_t20;
                 let knee_t22 = 1.0 + knee_t21;
                 let knee_t23 = knee_t20 * knee_t20;
                 let knee_t24 = 0.5 * knee_t23;
                 let knee_5 = knee_t22 + knee_t24;
-                let sigma_t0 = -knee_5;
-                let force_dot_t38 = -3.0 * knee_t20;
-                let force_dot_t39 = -2.0 * knee_t21;
-                let force_dot_t40 = force_dot_t38 + force_dot_t39;
-                let force_dot_t41 = -force_dot_t40;
-                (sigma_t0, force_dot_t41)
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let sigma_int_t37 = sigma_int_t36 - 0.018750000000000003;
+                let force_dot_t42 = -6.0 * force_dot_t41;
+                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t42, lyapunov_dot_t26)
             } else {
-                let (sigma_t2, force_dot_t46): (f64, f64) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t38 = 0.5 * sigma_int_t26;
+                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
                 } else {
-                    let (sigma_t1, force_dot_t45): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let knee_u_6 = lyapunov_z - 1.5;
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
-                        let knee_t26 = knee_u_6 * knee_t25;
-                        let knee_t27 = 1.0 + knee_t26;
-                        let knee_t28 = knee_t25 * knee_t25;
-                        let knee_t29 = 0.5 * knee_t28;
-                        let knee_6 = knee_t27 + knee_t29;
-                        let force_dot_t42 = 3.0 * knee_t25;
-                        let force_dot_t43 = 2.0 * knee_t26;
-                        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-                        (knee_6, force_dot_t44)
+                        let knee_t26 = knee_t25 * knee_t25;
+                        let knee_t27 = 0.5 * knee_t26;
+                        let knee_t28 = knee_u_6 * knee_t25;
+                        let knee_t29 = 1.0 + knee_t28;
+                        let knee_6 = knee_t29 + knee_t27;
+                        let u_d_sigma_t14 = 2.0 * knee_t28;
+                        let u_d_sigma_t15 = 3.0 * knee_t25;
+                        let u_d_sigma_t16 = u_d_sigma_t15 + u_d_sigma_t14;
+                        let lyapunov_dot_t27 = 0.1 * lyapunov_dot_t20;
+                        let lyapunov_dot_t28 = lyapunov_dot_t21 + lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = 2.25 * sigma_int_t26;
+                        let lyapunov_dot_t30 = lyapunov_dot_t29 + lyapunov_dot_t28;
+                        let force_dot_t43 = knee_u_6 + knee_t25;
+                        let sigma_int_t39 = 0.1 * sigma_int_t29;
+                        let sigma_int_t40 = sigma_int_t30 + sigma_int_t39;
+                        let sigma_int_t41 = 0.75 * sigma_int_t27;
+                        let sigma_int_t42 = sigma_int_t41 + sigma_int_t40;
+                        let sigma_int_t43 = 0.15625 * e_p_1;
+                        let sigma_int_t44 = sigma_int_t43 + sigma_int_t42;
+                        let sigma_int_t45 = sigma_int_t44 - 0.018750000000000003;
+                        let force_dot_t44 = 6.0 * force_dot_t43;
+                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t44, lyapunov_dot_t31)
                     } else {
-                        (1.0, 0.0)
+                        let sigma_int_t46 = e_p_1 - 0.525;
+                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (sigma_t1, force_dot_t45)
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32)
                 };
-                (sigma_t2, force_dot_t46)
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33)
             };
-            (sigma_t3, force_dot_t47)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let u_omega_2 = e_v_1 + omega_1_excess;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t7 = omega_1_excess * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f64 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t11 = params.k * psi_2;
-        let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t16;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
         let (sigma_2, force_dot_t59): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -914,14 +900,14 @@ pub mod bounded_thesis {
                 let knee_u_7 = -1.5 - lyapunov_z_2;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
+                let force_dot_t49 = -2.0 * knee_t31;
+                let force_dot_t50 = -3.0 * knee_t30;
+                let force_dot_t51 = force_dot_t50 + force_dot_t49;
                 let knee_t32 = 1.0 + knee_t31;
                 let knee_t33 = knee_t30 * knee_t30;
                 let knee_t34 = 0.5 * knee_t33;
                 let knee_7 = knee_t32 + knee_t34;
                 let sigma_t4 = -knee_7;
-                let force_dot_t49 = -3.0 * knee_t30;
-                let force_dot_t50 = -2.0 * knee_t31;
-                let force_dot_t51 = force_dot_t49 + force_dot_t50;
                 let force_dot_t52 = -force_dot_t51;
                 (sigma_t4, force_dot_t52)
             } else {
@@ -932,13 +918,13 @@ pub mod bounded_thesis {
                         let knee_u_8 = lyapunov_z_2 - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
-                        let knee_t37 = 1.0 + knee_t36;
-                        let knee_t38 = knee_t35 * knee_t35;
-                        let knee_t39 = 0.5 * knee_t38;
-                        let knee_8 = knee_t37 + knee_t39;
-                        let force_dot_t53 = 3.0 * knee_t35;
-                        let force_dot_t54 = 2.0 * knee_t36;
-                        let force_dot_t55 = force_dot_t53 + force_dot_t54;
+                        let knee_t37 = knee_t35 * knee_t35;
+                        let knee_t38 = 0.5 * knee_t37;
+                        let knee_t39 = 1.0 + knee_t36;
+                        let knee_8 = knee_t39 + knee_t38;
+                        let force_dot_t53 = 2.0 * knee_t36;
+                        let force_dot_t54 = 3.0 * knee_t35;
+                        let force_dot_t55 = force_dot_t54 + force_dot_t53;
                         (knee_8, force_dot_t55)
                     } else {
                         (1.0, 0.0)
@@ -949,167 +935,181 @@ pub mod bounded_thesis {
             };
             (sigma_t7, force_dot_t58)
         };
-        let force_t14 = sigma_2 + force_t13;
-        let force_t15 = force_t14 + force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sin(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cos(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t60 = r_1 * thrust;
+        let force_dot_t61 = force_dot_t60 - params.g;
+        let force_dot_t62 = force_dot_t61 - p_star[2][1];
+        let force_dot_t63 = u_d_omega_t16 * force_dot_t62;
+        let force_dot_t73: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t64 = psi_t6 * psi_t6;
+            let force_dot_t65 = force_t13 + force_dot_t62;
+            let force_dot_t66 = force_dot_t64 * force_dot_t65;
+            let force_dot_t67 = omega_1_excess * force_dot_t66;
+            let force_dot_t68 = psi_t6 * force_dot_t63;
+            let force_dot_t69 = force_dot_t68 - force_dot_t67;
+            let force_dot_t70 = psi_t9 * psi_t9;
+            let force_dot_t71 = force_dot_t70 * force_dot_t69;
+            let force_dot_t72 = -force_dot_t71;
+            force_dot_t72
+        };
+        let force_dot_t74 = thrust_t0 * thrust;
+        let force_dot_t75 = p_star[2][0] + force_dot_t74;
+        let force_dot_t76 = u_d_omega_t33 * force_dot_t75;
+        let force_dot_t85: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t77 = psi_t1 * psi_t1;
+            let force_dot_t78 = force_t5 - force_dot_t75;
+            let force_dot_t79 = force_dot_t77 * force_dot_t78;
+            let force_dot_t80 = omega_1_excess_2 * force_dot_t79;
+            let force_dot_t81 = psi_t1 * force_dot_t76;
+            let force_dot_t82 = force_dot_t81 + force_dot_t80;
+            let force_dot_t83 = psi_t4 * psi_t4;
+            let force_dot_t84 = force_dot_t83 * force_dot_t82;
+            force_dot_t84
+        };
+        let force_dot_t86 = params.k * force_dot_t85;
+        let force_dot_t87 = u_sigma * force_dot_t86;
+        let force_dot_t88 = force_t0 * force_t5;
+        let force_dot_t89 = force_dot_t88 + force_dot_t87;
+        let force_dot_t90 = force_dot_t21 * force_dot_t75;
+        let force_dot_t91 = force_t1 * force_t1;
+        let force_dot_t92 = force_dot_t91 * force_dot_t90;
+        let force_dot_t93 = force_t1 * force_dot_t89;
+        let force_dot_t94 = force_t2 * force_dot_t92;
+        let force_dot_t95 = force_dot_t93 + force_dot_t94;
+        let force_dot_t96 = force_dot_t75 + force_dot_t76;
+        let force_dot_t97 = force_t5 - force_dot_t96;
+        let force_dot_t98 = force_dot_t40 * force_dot_t97;
+        let force_dot_t99 = force_dot_t98 + force_dot_t95;
+        let force_dot_t100 = force_t5 * force_dot_t92;
+        let force_dot_t101 = u_d_sigma * force_dot_t75;
+        let force_dot_t102 = e_v_0 * force_dot_t29;
+        let force_dot_t103 = e_v_0 * force_dot_t102;
+        let force_dot_t104 = force_dot_t103 - force_dot_t101;
+        let force_dot_t105 = force_t1 * force_dot_t104;
+        let force_dot_t106 = force_dot_t100 + force_dot_t105;
+        let force_dot_t107 = force_dot_t99 + force_dot_t106;
+        let force_dot_t108 = params.k * force_dot_t73;
+        let force_dot_t109 = u_sigma_2 * force_dot_t108;
+        let force_dot_t110 = force_t8 * force_t13;
+        let force_dot_t111 = force_dot_t110 + force_dot_t109;
+        let force_dot_t112 = force_dot_t10 * force_dot_t62;
+        let force_dot_t113 = force_t9 * force_t9;
+        let force_dot_t114 = force_dot_t113 * force_dot_t112;
+        let force_dot_t115 = force_t9 * force_dot_t111;
+        let force_dot_t116 = force_t10 * force_dot_t114;
+        let force_dot_t117 = force_dot_t115 - force_dot_t116;
+        let force_dot_t118 = force_dot_t62 + force_dot_t63;
+        let force_dot_t119 = force_t13 + force_dot_t118;
+        let force_dot_t120 = force_dot_t59 * force_dot_t119;
+        let force_dot_t121 = force_dot_t120 + force_dot_t117;
+        let force_dot_t122 = force_t13 * force_dot_t114;
+        let force_dot_t123 = u_d_sigma_2 * force_dot_t62;
+        let force_dot_t124 = e_v_1 * force_dot_t48;
+        let force_dot_t125 = e_v_1 * force_dot_t124;
+        let force_dot_t126 = force_dot_t125 + force_dot_t123;
+        let force_dot_t127 = force_t9 * force_dot_t126;
+        let force_dot_t128 = force_dot_t127 - force_dot_t122;
+        let force_dot_t129 = force_dot_t121 + force_dot_t128;
+        let force_dot_1 = p_star[3][1] - force_dot_t129;
+        let force_dot_0 = p_star[3][0] - force_dot_t107;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t36 = r_1 * omega;
+        let lyapunov_dot_t37 = r_star_0 * lyapunov_dot_t36;
+        let lyapunov_dot_t38 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t39 = lyapunov_dot_t37 + lyapunov_dot_t38;
+        let lyapunov_dot_t40 = thrust_t0 * omega;
+        let lyapunov_dot_t41 = r_star_1 * lyapunov_dot_t40;
+        let lyapunov_dot_t42 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t43 = lyapunov_dot_t42 - lyapunov_dot_t41;
+        let lyapunov_dot_t44 = lyapunov_dot_t43 - lyapunov_dot_t39;
+        let lyapunov_dot_t45 = lyapunov_z * force_dot_t97;
+        let lyapunov_dot_t46 = e_v_0 * lyapunov_dot_t17;
+        let lyapunov_dot_t47 = params.k * lyapunov_dot_t46;
+        let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t45;
+        let lyapunov_dot_t49 = lyapunov_z_2 * force_dot_t119;
+        let lyapunov_dot_t50 = e_v_1 * lyapunov_dot_t35;
+        let lyapunov_dot_t51 = params.k * lyapunov_dot_t50;
+        let lyapunov_dot_t52 = lyapunov_dot_t51 + lyapunov_dot_t49;
+        let lyapunov_dot_t53 = lyapunov_dot_t48 + lyapunov_dot_t52;
+        let lyapunov_dot_t54 = params.w * lyapunov_dot_t44;
+        let lyapunov_dot = lyapunov_dot_t53 - lyapunov_dot_t54;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = lyapunov_z * lyapunov_z;
+        let lyapunov_t4 = 0.5 * lyapunov_t3;
+        let lyapunov_t5 = params.k * sigma_int;
+        let lyapunov = lyapunov_t5 + lyapunov_t4;
+        let lyapunov_t6 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 1.0 - lyapunov_t2;
         let lyapunov_t10 = params.w * lyapunov_t9;
         let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t36 = e_v_0 * lyapunov_dot_t17;
-        let lyapunov_dot_t37 = params.k * lyapunov_dot_t36;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t60 = thrust_t0 * thrust;
-        let force_dot_t61 = p_star[2][0] + force_dot_t60;
-        let force_dot_t62 = u_d_omega_t16 * force_dot_t61;
-        let force_dot_t63 = force_dot_t61 + force_dot_t62;
-        let force_dot_t64 = force_t1 - force_dot_t63;
-        let lyapunov_dot_t38 = lyapunov_z * force_dot_t64;
-        let lyapunov_dot_t39 = lyapunov_dot_t37 + lyapunov_dot_t38;
-        let lyapunov_dot_t40 = e_v_1 * lyapunov_dot_t35;
-        let lyapunov_dot_t41 = params.k * lyapunov_dot_t40;
-        let force_dot_t65 = r_1 * thrust;
-        let force_dot_t66 = force_dot_t65 - params.g;
-        let force_dot_t67 = force_dot_t66 - p_star[2][1];
-        let force_dot_t68 = u_d_omega_t33 * force_dot_t67;
-        let force_dot_t69 = force_dot_t67 + force_dot_t68;
-        let force_dot_t70 = force_t9 + force_dot_t69;
-        let lyapunov_dot_t42 = lyapunov_z_2 * force_dot_t70;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t71 = force_dot_t59 * force_dot_t70;
-        let force_dot_t72 = force_t11 * force_t9;
-        let force_dot_t82: f64 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t73 = psi_t9 * psi_t9;
-            let force_dot_t74 = psi_t6 * force_dot_t68;
-            let force_dot_t75 = psi_t6 * psi_t6;
-            let force_dot_t76 = force_t9 + force_dot_t67;
-            let force_dot_t77 = force_dot_t75 * force_dot_t76;
-            let force_dot_t78 = omega_1_excess_2 * force_dot_t77;
-            let force_dot_t79 = force_dot_t74 - force_dot_t78;
-            let force_dot_t80 = force_dot_t73 * force_dot_t79;
-            let force_dot_t81 = -force_dot_t80;
-            force_dot_t81
-        };
-        let force_dot_t83 = params.k * force_dot_t82;
-        let force_dot_t84 = u_sigma_2 * force_dot_t83;
-        let force_dot_t85 = force_dot_t72 + force_dot_t84;
-        let force_dot_t86 = force_t8 * force_dot_t85;
-        let force_dot_t87 = force_t8 * force_t8;
-        let force_dot_t88 = force_dot_t37 * force_dot_t67;
-        let force_dot_t89 = force_dot_t87 * force_dot_t88;
-        let force_dot_t90 = force_t12 * force_dot_t89;
-        let force_dot_t91 = force_dot_t86 - force_dot_t90;
-        let force_dot_t92 = force_dot_t71 + force_dot_t91;
-        let force_dot_t93 = force_t9 * force_dot_t89;
-        let force_dot_t94 = e_v_1 * force_dot_t26;
-        let force_dot_t95 = e_v_1 * force_dot_t94;
-        let force_dot_t96 = u_d_sigma_2 * force_dot_t67;
-        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-        let force_dot_t98 = force_t8 * force_dot_t97;
-        let force_dot_t99 = force_dot_t98 - force_dot_t93;
-        let force_dot_t100 = force_dot_t92 + force_dot_t99;
-        let force_dot_1 = p_star[3][1] - force_dot_t100;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t101 = force_dot_t48 * force_dot_t64;
-        let force_dot_t102 = force_t3 * force_t1;
-        let force_dot_t111: f64 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t103 = psi_t4 * psi_t4;
-            let force_dot_t104 = psi_t1 * force_dot_t62;
-            let force_dot_t105 = psi_t1 * psi_t1;
-            let force_dot_t106 = force_t1 - force_dot_t61;
-            let force_dot_t107 = force_dot_t105 * force_dot_t106;
-            let force_dot_t108 = omega_1_excess * force_dot_t107;
-            let force_dot_t109 = force_dot_t104 + force_dot_t108;
-            let force_dot_t110 = force_dot_t103 * force_dot_t109;
-            force_dot_t110
-        };
-        let force_dot_t112 = params.k * force_dot_t111;
-        let force_dot_t113 = u_sigma * force_dot_t112;
-        let force_dot_t114 = force_dot_t102 + force_dot_t113;
-        let force_dot_t115 = force_t0 * force_dot_t114;
-        let force_dot_t116 = force_t0 * force_t0;
-        let force_dot_t117 = force_dot_t18 * force_dot_t61;
-        let force_dot_t118 = force_dot_t116 * force_dot_t117;
-        let force_dot_t119 = force_t4 * force_dot_t118;
-        let force_dot_t120 = force_dot_t115 + force_dot_t119;
-        let force_dot_t121 = force_dot_t101 + force_dot_t120;
-        let force_dot_t122 = force_t1 * force_dot_t118;
-        let force_dot_t123 = e_v_0 * force_dot_t7;
-        let force_dot_t124 = e_v_0 * force_dot_t123;
-        let force_dot_t125 = u_d_sigma * force_dot_t61;
-        let force_dot_t126 = force_dot_t124 - force_dot_t125;
-        let force_dot_t127 = force_t0 * force_dot_t126;
-        let force_dot_t128 = force_dot_t122 + force_dot_t127;
-        let force_dot_t129 = force_dot_t121 + force_dot_t128;
-        let force_dot_0 = p_star[3][0] - force_dot_t129;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t45 = r_1 * omega;
-        let lyapunov_dot_t46 = r_star_0 * lyapunov_dot_t45;
-        let lyapunov_dot_t47 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t48 = lyapunov_dot_t46 + lyapunov_dot_t47;
-        let lyapunov_dot_t49 = thrust_t0 * omega;
-        let lyapunov_dot_t50 = r_star_1 * lyapunov_dot_t49;
-        let lyapunov_dot_t51 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t52 = lyapunov_dot_t51 - lyapunov_dot_t50;
-        let lyapunov_dot_t53 = lyapunov_dot_t52 - lyapunov_dot_t48;
-        let lyapunov_dot_t54 = params.w * lyapunov_dot_t53;
-        let lyapunov_dot = lyapunov_dot_t44 - lyapunov_dot_t54;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -1130,394 +1130,380 @@ pub mod bounded_thesis {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t7, lyapunov_dot_t17): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
-            let sigma_int_t0 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let sigma_int_t1 = e_p_0 * e_p_0;
-            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
-            let sigma_int_t3 = e_p_0 * sigma_int_t2;
-            let sigma_int_t4 = -0.5 * sigma_int_t2;
-            let sigma_int_t5 = e_p_0 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_0 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
-                let knee_u = -1.5 - e_p_0;
-                let knee_t0 = knee_u * knee_u;
-                let knee_t1 = knee_u * knee_t0;
-                let knee_t2 = 1.0 + knee_t1;
-                let knee_t3 = knee_t0 * knee_t0;
-                let knee_t4 = 0.5 * knee_t3;
-                let knee = knee_t2 + knee_t4;
-                let u_sigma_t0 = -knee;
-                let u_d_sigma_t0 = -3.0 * knee_t0;
-                let u_d_sigma_t1 = -2.0 * knee_t1;
-                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
-                let u_d_sigma_t3 = -u_d_sigma_t2;
-                let sigma_int_t6 = -0.1 * sigma_int_t3;
-                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
-                let sigma_int_t8 = -0.75 * sigma_int_t5;
-                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
-                let sigma_int_t10 = -0.15625 * e_p_0;
-                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
-                let sigma_int_t12 = sigma_int_t11 - 0.01875;
-                let force_dot_t0 = knee_u + knee_t0;
-                let force_dot_t1 = -6.0 * force_dot_t0;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t1, lyapunov_dot_t8)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
-                    let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let knee_u_2 = e_p_0 - 1.5;
-                        let knee_t5 = knee_u_2 * knee_u_2;
-                        let knee_t6 = knee_u_2 * knee_t5;
-                        let knee_t7 = 1.0 + knee_t6;
-                        let knee_t8 = knee_t5 * knee_t5;
-                        let knee_t9 = 0.5 * knee_t8;
-                        let knee_2 = knee_t7 + knee_t9;
-                        let u_d_sigma_t4 = 3.0 * knee_t5;
-                        let u_d_sigma_t5 = 2.0 * knee_t6;
-                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                        let sigma_int_t14 = 0.15625 * e_p_0;
-                        let sigma_int_t15 = 0.75 * sigma_int_t5;
-                        let sigma_int_t16 = 0.1 * sigma_int_t3;
-                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
-                        let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
-                        let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
-                        let sigma_int_t20 = sigma_int_t19 - 0.01875;
-                        let force_dot_t2 = knee_u_2 + knee_t5;
-                        let force_dot_t3 = 6.0 * force_dot_t2;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t3, lyapunov_dot_t13)
-                    } else {
-                        let sigma_int_t21 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t4, lyapunov_dot_t14)
-                };
-                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t5, lyapunov_dot_t15)
-            };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t6, lyapunov_dot_t16)
-        };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t0 = e_v_0 * e_v_0;
-        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t0 = e_v_1 * e_v_1;
+        let omega_1_excess_t1 = e_v_1 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let omega_1_excess_t3 = 28.0 * e_v_1;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t8 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t18): (f32, f32, f32) = if e_v_0 < -2.0 {
+        let force_dot_t0 = 24.0 * e_v_1;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
             let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
             let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_0;
+            let u_d_omega_t1 = 36.0 * e_v_1;
             let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
             let u_d_omega_t3 = 28.0 + u_d_omega_t2;
             let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
-            let force_dot_t9 = 36.0 + force_dot_t8;
-            let force_dot_t10 = 0.041666668 * force_dot_t9;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t10)
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666668 * force_dot_t1;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t17): (f32, f32, f32) = if e_v_0 < -1.0 {
-                let switch_9 = 1.0 + e_v_0;
-                let omega_1_excess_t9 = switch_9 * switch_9;
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_1 < -1.0 {
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t9 = switch_17 * switch_17;
+                let u_d_omega_t5 = switch_17 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
                 let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_9 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
-                let force_dot_t11 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t11)
+                let force_dot_t3 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t16): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t15): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_10 = e_v_0 - 1.0;
-                        let omega_1_excess_t12 = switch_10 * switch_10;
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t12 = switch_18 * switch_18;
+                        let u_d_omega_t7 = switch_18 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
                         let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
-                        let force_dot_t12 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t12)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
                         let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_0;
+                        let u_d_omega_t9 = -36.0 * e_v_1;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
-                        let force_dot_t13 = force_dot_t8 - 36.0;
-                        let force_dot_t14 = 0.041666668 * force_dot_t13;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t14)
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666668 * force_dot_t5;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
                     };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t15)
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
                 };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t16)
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
             };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t17)
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_0 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t26, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t25 = -0.525 - e_p_1;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
-        } else {
-            let sigma_int_t26 = e_p_1 * e_p_1;
-            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
-            let sigma_int_t28 = e_p_1 * sigma_int_t27;
-            let sigma_int_t29 = -0.5 * sigma_int_t27;
-            let sigma_int_t30 = e_p_1 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_1 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let knee_u_3 = -1.5 - e_p_1;
-                let knee_t10 = knee_u_3 * knee_u_3;
-                let knee_t11 = knee_u_3 * knee_t10;
-                let knee_t12 = 1.0 + knee_t11;
-                let knee_t13 = knee_t10 * knee_t10;
-                let knee_t14 = 0.5 * knee_t13;
-                let knee_3 = knee_t12 + knee_t14;
-                let u_sigma_t4 = -knee_3;
-                let u_d_sigma_t10 = -3.0 * knee_t10;
-                let u_d_sigma_t11 = -2.0 * knee_t11;
-                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
-                let u_d_sigma_t13 = -u_d_sigma_t12;
-                let sigma_int_t31 = -0.1 * sigma_int_t28;
-                let sigma_int_t32 = sigma_int_t31 + sigma_int_t29;
-                let sigma_int_t33 = -0.75 * sigma_int_t30;
-                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
-                let sigma_int_t35 = -0.15625 * e_p_1;
-                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
-                let sigma_int_t37 = sigma_int_t36 - 0.01875;
-                let force_dot_t19 = knee_u_3 + knee_t10;
-                let force_dot_t20 = -6.0 * force_dot_t19;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t20, lyapunov_dot_t26)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
-                    let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let knee_u_4 = e_p_1 - 1.5;
-                        let knee_t15 = knee_u_4 * knee_u_4;
-                        let knee_t16 = knee_u_4 * knee_t15;
-                        let knee_t17 = 1.0 + knee_t16;
-                        let knee_t18 = knee_t15 * knee_t15;
-                        let knee_t19 = 0.5 * knee_t18;
-                        let knee_4 = knee_t17 + knee_t19;
-                        let u_d_sigma_t14 = 3.0 * knee_t15;
-                        let u_d_sigma_t15 = 2.0 * knee_t16;
-                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
-                        let sigma_int_t39 = 0.15625 * e_p_1;
-                        let sigma_int_t40 = 0.75 * sigma_int_t30;
-                        let sigma_int_t41 = 0.1 * sigma_int_t28;
-                        let sigma_int_t42 = sigma_int_t29 + sigma_int_t41;
-                        let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
-                        let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
-                        let sigma_int_t45 = sigma_int_t44 - 0.01875;
-                        let force_dot_t21 = knee_u_4 + knee_t15;
-                        let force_dot_t22 = 6.0 * force_dot_t21;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (knee_4, u_d_sigma_t16, sigma_int_t45, force_dot_t22, lyapunov_dot_t31)
-                    } else {
-                        let sigma_int_t46 = e_p_1 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t23, lyapunov_dot_t32)
-                };
-                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t24, lyapunov_dot_t33)
-            };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t25, lyapunov_dot_t34)
-        };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t23 = e_v_1 * e_v_1;
-        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t27 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t37): (f32, f32, f32) = if e_v_1 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t18 = 36.0 * e_v_0;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t28 = 36.0 + force_dot_t27;
-            let force_dot_t29 = 0.041666668 * force_dot_t28;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t29)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666668 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t36): (f32, f32, f32) = if e_v_1 < -1.0 {
-                let switch_17 = 1.0 + e_v_1;
-                let omega_1_excess_t32 = switch_17 * switch_17;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0 < -1.0 {
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_9 * switch_9;
+                let u_d_omega_t22 = switch_9 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t30 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t30)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t35): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t34): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_18 = e_v_1 - 1.0;
-                        let omega_1_excess_t35 = switch_18 * switch_18;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_10 * switch_10;
+                        let u_d_omega_t24 = switch_10 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t31 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t31)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t32 = force_dot_t27 - 36.0;
-                        let force_dot_t33 = 0.041666668 * force_dot_t32;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t33)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666668 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t34)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t35)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t36)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t29, lyapunov_dot_t17): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.525 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let sigma_int_t1 = e_p_0 * e_p_0;
+            let sigma_int_t2 = e_p_0 * sigma_int_t1;
+            let lyapunov_dot_t0 = e_p_0 * sigma_int_t2;
+            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
+            let sigma_int_t3 = sigma_int_t1 * sigma_int_t1;
+            let lyapunov_dot_t2 = sigma_int_t3 + lyapunov_dot_t1;
+            let sigma_int_t4 = e_p_0 * sigma_int_t3;
+            let sigma_int_t5 = -0.5 * sigma_int_t3;
+            let lyapunov_dot_t3 = -2.0 * sigma_int_t2;
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t28, lyapunov_dot_t16): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
+                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
+                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
+                let sigma_int_t6 = -0.1 * sigma_int_t4;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t5;
+                let sigma_int_t8 = -0.75 * sigma_int_t2;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * e_p_0;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let u_d_sigma_t0 = -2.0 * knee_t1;
+                let u_d_sigma_t1 = -3.0 * knee_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 + u_d_sigma_t0;
+                let force_dot_t22 = knee_u + knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let sigma_int_t12 = sigma_int_t11 - 0.01875;
+                let force_dot_t23 = -6.0 * force_dot_t22;
+                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t23, lyapunov_dot_t8)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t27, lyapunov_dot_t15): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t26, lyapunov_dot_t14): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_t5 * knee_t5;
+                        let knee_t7 = 0.5 * knee_t6;
+                        let knee_t8 = knee_u_2 * knee_t5;
+                        let knee_t9 = 1.0 + knee_t8;
+                        let knee_2 = knee_t9 + knee_t7;
+                        let u_d_sigma_t4 = 2.0 * knee_t8;
+                        let u_d_sigma_t5 = 3.0 * knee_t5;
+                        let u_d_sigma_t6 = u_d_sigma_t5 + u_d_sigma_t4;
+                        let lyapunov_dot_t9 = 0.1 * lyapunov_dot_t2;
+                        let lyapunov_dot_t10 = lyapunov_dot_t3 + lyapunov_dot_t9;
+                        let lyapunov_dot_t11 = 2.25 * sigma_int_t1;
+                        let lyapunov_dot_t12 = lyapunov_dot_t11 + lyapunov_dot_t10;
+                        let force_dot_t24 = knee_u_2 + knee_t5;
+                        let sigma_int_t14 = 0.1 * sigma_int_t4;
+                        let sigma_int_t15 = sigma_int_t5 + sigma_int_t14;
+                        let sigma_int_t16 = 0.75 * sigma_int_t2;
+                        let sigma_int_t17 = sigma_int_t16 + sigma_int_t15;
+                        let sigma_int_t18 = 0.15625 * e_p_0;
+                        let sigma_int_t19 = sigma_int_t18 + sigma_int_t17;
+                        let sigma_int_t20 = sigma_int_t19 - 0.01875;
+                        let force_dot_t25 = 6.0 * force_dot_t24;
+                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t25, lyapunov_dot_t13)
+                    } else {
+                        let sigma_int_t21 = e_p_0 - 0.525;
+                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t26, lyapunov_dot_t14)
+                };
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t27, lyapunov_dot_t15)
+            };
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t28, lyapunov_dot_t16)
+        };
+        let u_omega = e_v_0 + omega_1_excess_2;
+        let lyapunov_z = u_sigma + u_omega;
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t2 = omega_1_excess_2 * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f32 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t48): (f32, f32) = if lyapunov_z < -1.5 {
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t40): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (sigma_t3, force_dot_t47): (f32, f32) = if lyapunov_z < -0.5 {
-                let knee_u_5 = -1.5 - lyapunov_z;
+            let (sigma_t3, force_dot_t39): (f32, f32) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let force_dot_t30 = -2.0 * knee_t11;
+                let force_dot_t31 = -3.0 * knee_t10;
+                let force_dot_t32 = force_dot_t31 + force_dot_t30;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t33 = -force_dot_t32;
+                (sigma_t0, force_dot_t33)
+            } else {
+                let (sigma_t2, force_dot_t38): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t37): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = knee_t15 * knee_t15;
+                        let knee_t18 = 0.5 * knee_t17;
+                        let knee_t19 = 1.0 + knee_t16;
+                        let knee_4 = knee_t19 + knee_t18;
+                        let force_dot_t34 = 2.0 * knee_t16;
+                        let force_dot_t35 = 3.0 * knee_t15;
+                        let force_dot_t36 = force_dot_t35 + force_dot_t34;
+                        (knee_4, force_dot_t36)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t37)
+                };
+                (sigma_t2, force_dot_t38)
+            };
+            (sigma_t3, force_dot_t39)
+        };
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t48, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+        } else {
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = e_p_1 * sigma_int_t26;
+            let lyapunov_dot_t18 = e_p_1 * sigma_int_t27;
+            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+            let sigma_int_t28 = sigma_int_t26 * sigma_int_t26;
+            let lyapunov_dot_t20 = sigma_int_t28 + lyapunov_dot_t19;
+            let sigma_int_t29 = e_p_1 * sigma_int_t28;
+            let sigma_int_t30 = -0.5 * sigma_int_t28;
+            let lyapunov_dot_t21 = -2.0 * sigma_int_t27;
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
+                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
+                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
+                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
+                let sigma_int_t31 = -0.1 * sigma_int_t29;
+                let sigma_int_t32 = sigma_int_t31 + sigma_int_t30;
+                let sigma_int_t33 = -0.75 * sigma_int_t27;
+                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
+                let sigma_int_t35 = -0.15625 * e_p_1;
+                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
+                let knee_u_5 = -1.5 - e_p_1;
                 let knee_t20 = knee_u_5 * knee_u_5;
                 let knee_t21 = knee_u_5 * knee_t20;
+                let u_d_sigma_t10 = -2.0 * knee_t21;
+                let u_d_sigma_t11 = -3.0 * knee_t20;
+                let u_d_sigma_t12 = u_d_sigma_t11 + u_d_sigma_t10;
+                let force_dot_t41 = knee_u_5 + knee_t20;
                 let knee_t22 = 1.0 + knee_t21;
                 let knee_t23 = knee_t20 * knee_t20;
                 let knee_t24 = 0.5 * knee_t23;
                 let knee_5 = knee_t22 + knee_t24;
-                let sigma_t0 = -knee_5;
-                let force_dot_t38 = -3.0 * knee_t20;
-                let force_dot_t39 = -2.0 * knee_t21;
-                let force_dot_t40 = force_dot_t38 + force_dot_t39;
-                let force_dot_t41 = -force_dot_t40;
-                (sigma_t0, force_dot_t41)
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let sigma_int_t37 = sigma_int_t36 - 0.01875;
+                let force_dot_t42 = -6.0 * force_dot_t41;
+                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t42, lyapunov_dot_t26)
             } else {
-                let (sigma_t2, force_dot_t46): (f32, f32) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t38 = 0.5 * sigma_int_t26;
+                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
                 } else {
-                    let (sigma_t1, force_dot_t45): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let knee_u_6 = lyapunov_z - 1.5;
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
                         let knee_t25 = knee_u_6 * knee_u_6;
-                        let knee_t26 = knee_u_6 * knee_t25;
-                        let knee_t27 = 1.0 + knee_t26;
-                        let knee_t28 = knee_t25 * knee_t25;
-                        let knee_t29 = 0.5 * knee_t28;
-                        let knee_6 = knee_t27 + knee_t29;
-                        let force_dot_t42 = 3.0 * knee_t25;
-                        let force_dot_t43 = 2.0 * knee_t26;
-                        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-                        (knee_6, force_dot_t44)
+                        let knee_t26 = knee_t25 * knee_t25;
+                        let knee_t27 = 0.5 * knee_t26;
+                        let knee_t28 = knee_u_6 * knee_t25;
+                        let knee_t29 = 1.0 + knee_t28;
+                        let knee_6 = knee_t29 + knee_t27;
+                        let u_d_sigma_t14 = 2.0 * knee_t28;
+                        let u_d_sigma_t15 = 3.0 * knee_t25;
+                        let u_d_sigma_t16 = u_d_sigma_t15 + u_d_sigma_t14;
+                        let lyapunov_dot_t27 = 0.1 * lyapunov_dot_t20;
+                        let lyapunov_dot_t28 = lyapunov_dot_t21 + lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = 2.25 * sigma_int_t26;
+                        let lyapunov_dot_t30 = lyapunov_dot_t29 + lyapunov_dot_t28;
+                        let force_dot_t43 = knee_u_6 + knee_t25;
+                        let sigma_int_t39 = 0.1 * sigma_int_t29;
+                        let sigma_int_t40 = sigma_int_t30 + sigma_int_t39;
+                        let sigma_int_t41 = 0.75 * sigma_int_t27;
+                        let sigma_int_t42 = sigma_int_t41 + sigma_int_t40;
+                        let sigma_int_t43 = 0.15625 * e_p_1;
+                        let sigma_int_t44 = sigma_int_t43 + sigma_int_t42;
+                        let sigma_int_t45 = sigma_int_t44 - 0.01875;
+                        let force_dot_t44 = 6.0 * force_dot_t43;
+                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t44, lyapunov_dot_t31)
                     } else {
-                        (1.0, 0.0)
+                        let sigma_int_t46 = e_p_1 - 0.525;
+                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
                     };
-                    (sigma_t1, force_dot_t45)
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32)
                 };
-                (sigma_t2, force_dot_t46)
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33)
             };
-            (sigma_t3, force_dot_t47)
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let u_omega_2 = e_v_1 + omega_1_excess;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t7 = omega_1_excess * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f32 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t11 = params.k * psi_2;
-        let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t16;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
         let (sigma_2, force_dot_t59): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -1525,14 +1511,14 @@ pub mod bounded_thesis {
                 let knee_u_7 = -1.5 - lyapunov_z_2;
                 let knee_t30 = knee_u_7 * knee_u_7;
                 let knee_t31 = knee_u_7 * knee_t30;
+                let force_dot_t49 = -2.0 * knee_t31;
+                let force_dot_t50 = -3.0 * knee_t30;
+                let force_dot_t51 = force_dot_t50 + force_dot_t49;
                 let knee_t32 = 1.0 + knee_t31;
                 let knee_t33 = knee_t30 * knee_t30;
                 let knee_t34 = 0.5 * knee_t33;
                 let knee_7 = knee_t32 + knee_t34;
                 let sigma_t4 = -knee_7;
-                let force_dot_t49 = -3.0 * knee_t30;
-                let force_dot_t50 = -2.0 * knee_t31;
-                let force_dot_t51 = force_dot_t49 + force_dot_t50;
                 let force_dot_t52 = -force_dot_t51;
                 (sigma_t4, force_dot_t52)
             } else {
@@ -1543,13 +1529,13 @@ pub mod bounded_thesis {
                         let knee_u_8 = lyapunov_z_2 - 1.5;
                         let knee_t35 = knee_u_8 * knee_u_8;
                         let knee_t36 = knee_u_8 * knee_t35;
-                        let knee_t37 = 1.0 + knee_t36;
-                        let knee_t38 = knee_t35 * knee_t35;
-                        let knee_t39 = 0.5 * knee_t38;
-                        let knee_8 = knee_t37 + knee_t39;
-                        let force_dot_t53 = 3.0 * knee_t35;
-                        let force_dot_t54 = 2.0 * knee_t36;
-                        let force_dot_t55 = force_dot_t53 + force_dot_t54;
+                        let knee_t37 = knee_t35 * knee_t35;
+                        let knee_t38 = 0.5 * knee_t37;
+                        let knee_t39 = 1.0 + knee_t36;
+                        let knee_8 = knee_t39 + knee_t38;
+                        let force_dot_t53 = 2.0 * knee_t36;
+                        let force_dot_t54 = 3.0 * knee_t35;
+                        let force_dot_t55 = force_dot_t54 + force_dot_t53;
                         (knee_8, force_dot_t55)
                     } else {
                         (1.0, 0.0)
@@ -1560,167 +1546,181 @@ pub mod bounded_thesis {
             };
             (sigma_t7, force_dot_t58)
         };
-        let force_t14 = sigma_2 + force_t13;
-        let force_t15 = force_t14 + force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sinf(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cosf(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t60 = r_1 * thrust;
+        let force_dot_t61 = force_dot_t60 - params.g;
+        let force_dot_t62 = force_dot_t61 - p_star[2][1];
+        let force_dot_t63 = u_d_omega_t16 * force_dot_t62;
+        let force_dot_t73: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t64 = psi_t6 * psi_t6;
+            let force_dot_t65 = force_t13 + force_dot_t62;
+            let force_dot_t66 = force_dot_t64 * force_dot_t65;
+            let force_dot_t67 = omega_1_excess * force_dot_t66;
+            let force_dot_t68 = psi_t6 * force_dot_t63;
+            let force_dot_t69 = force_dot_t68 - force_dot_t67;
+            let force_dot_t70 = psi_t9 * psi_t9;
+            let force_dot_t71 = force_dot_t70 * force_dot_t69;
+            let force_dot_t72 = -force_dot_t71;
+            force_dot_t72
+        };
+        let force_dot_t74 = thrust_t0 * thrust;
+        let force_dot_t75 = p_star[2][0] + force_dot_t74;
+        let force_dot_t76 = u_d_omega_t33 * force_dot_t75;
+        let force_dot_t85: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t77 = psi_t1 * psi_t1;
+            let force_dot_t78 = force_t5 - force_dot_t75;
+            let force_dot_t79 = force_dot_t77 * force_dot_t78;
+            let force_dot_t80 = omega_1_excess_2 * force_dot_t79;
+            let force_dot_t81 = psi_t1 * force_dot_t76;
+            let force_dot_t82 = force_dot_t81 + force_dot_t80;
+            let force_dot_t83 = psi_t4 * psi_t4;
+            let force_dot_t84 = force_dot_t83 * force_dot_t82;
+            force_dot_t84
+        };
+        let force_dot_t86 = params.k * force_dot_t85;
+        let force_dot_t87 = u_sigma * force_dot_t86;
+        let force_dot_t88 = force_t0 * force_t5;
+        let force_dot_t89 = force_dot_t88 + force_dot_t87;
+        let force_dot_t90 = force_dot_t21 * force_dot_t75;
+        let force_dot_t91 = force_t1 * force_t1;
+        let force_dot_t92 = force_dot_t91 * force_dot_t90;
+        let force_dot_t93 = force_t1 * force_dot_t89;
+        let force_dot_t94 = force_t2 * force_dot_t92;
+        let force_dot_t95 = force_dot_t93 + force_dot_t94;
+        let force_dot_t96 = force_dot_t75 + force_dot_t76;
+        let force_dot_t97 = force_t5 - force_dot_t96;
+        let force_dot_t98 = force_dot_t40 * force_dot_t97;
+        let force_dot_t99 = force_dot_t98 + force_dot_t95;
+        let force_dot_t100 = force_t5 * force_dot_t92;
+        let force_dot_t101 = u_d_sigma * force_dot_t75;
+        let force_dot_t102 = e_v_0 * force_dot_t29;
+        let force_dot_t103 = e_v_0 * force_dot_t102;
+        let force_dot_t104 = force_dot_t103 - force_dot_t101;
+        let force_dot_t105 = force_t1 * force_dot_t104;
+        let force_dot_t106 = force_dot_t100 + force_dot_t105;
+        let force_dot_t107 = force_dot_t99 + force_dot_t106;
+        let force_dot_t108 = params.k * force_dot_t73;
+        let force_dot_t109 = u_sigma_2 * force_dot_t108;
+        let force_dot_t110 = force_t8 * force_t13;
+        let force_dot_t111 = force_dot_t110 + force_dot_t109;
+        let force_dot_t112 = force_dot_t10 * force_dot_t62;
+        let force_dot_t113 = force_t9 * force_t9;
+        let force_dot_t114 = force_dot_t113 * force_dot_t112;
+        let force_dot_t115 = force_t9 * force_dot_t111;
+        let force_dot_t116 = force_t10 * force_dot_t114;
+        let force_dot_t117 = force_dot_t115 - force_dot_t116;
+        let force_dot_t118 = force_dot_t62 + force_dot_t63;
+        let force_dot_t119 = force_t13 + force_dot_t118;
+        let force_dot_t120 = force_dot_t59 * force_dot_t119;
+        let force_dot_t121 = force_dot_t120 + force_dot_t117;
+        let force_dot_t122 = force_t13 * force_dot_t114;
+        let force_dot_t123 = u_d_sigma_2 * force_dot_t62;
+        let force_dot_t124 = e_v_1 * force_dot_t48;
+        let force_dot_t125 = e_v_1 * force_dot_t124;
+        let force_dot_t126 = force_dot_t125 + force_dot_t123;
+        let force_dot_t127 = force_t9 * force_dot_t126;
+        let force_dot_t128 = force_dot_t127 - force_dot_t122;
+        let force_dot_t129 = force_dot_t121 + force_dot_t128;
+        let force_dot_1 = p_star[3][1] - force_dot_t129;
+        let force_dot_0 = p_star[3][0] - force_dot_t107;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t36 = r_1 * omega;
+        let lyapunov_dot_t37 = r_star_0 * lyapunov_dot_t36;
+        let lyapunov_dot_t38 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t39 = lyapunov_dot_t37 + lyapunov_dot_t38;
+        let lyapunov_dot_t40 = thrust_t0 * omega;
+        let lyapunov_dot_t41 = r_star_1 * lyapunov_dot_t40;
+        let lyapunov_dot_t42 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t43 = lyapunov_dot_t42 - lyapunov_dot_t41;
+        let lyapunov_dot_t44 = lyapunov_dot_t43 - lyapunov_dot_t39;
+        let lyapunov_dot_t45 = lyapunov_z * force_dot_t97;
+        let lyapunov_dot_t46 = e_v_0 * lyapunov_dot_t17;
+        let lyapunov_dot_t47 = params.k * lyapunov_dot_t46;
+        let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t45;
+        let lyapunov_dot_t49 = lyapunov_z_2 * force_dot_t119;
+        let lyapunov_dot_t50 = e_v_1 * lyapunov_dot_t35;
+        let lyapunov_dot_t51 = params.k * lyapunov_dot_t50;
+        let lyapunov_dot_t52 = lyapunov_dot_t51 + lyapunov_dot_t49;
+        let lyapunov_dot_t53 = lyapunov_dot_t48 + lyapunov_dot_t52;
+        let lyapunov_dot_t54 = params.w * lyapunov_dot_t44;
+        let lyapunov_dot = lyapunov_dot_t53 - lyapunov_dot_t54;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = lyapunov_z * lyapunov_z;
+        let lyapunov_t4 = 0.5 * lyapunov_t3;
+        let lyapunov_t5 = params.k * sigma_int;
+        let lyapunov = lyapunov_t5 + lyapunov_t4;
+        let lyapunov_t6 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 1.0 - lyapunov_t2;
         let lyapunov_t10 = params.w * lyapunov_t9;
         let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t36 = e_v_0 * lyapunov_dot_t17;
-        let lyapunov_dot_t37 = params.k * lyapunov_dot_t36;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t60 = thrust_t0 * thrust;
-        let force_dot_t61 = p_star[2][0] + force_dot_t60;
-        let force_dot_t62 = u_d_omega_t16 * force_dot_t61;
-        let force_dot_t63 = force_dot_t61 + force_dot_t62;
-        let force_dot_t64 = force_t1 - force_dot_t63;
-        let lyapunov_dot_t38 = lyapunov_z * force_dot_t64;
-        let lyapunov_dot_t39 = lyapunov_dot_t37 + lyapunov_dot_t38;
-        let lyapunov_dot_t40 = e_v_1 * lyapunov_dot_t35;
-        let lyapunov_dot_t41 = params.k * lyapunov_dot_t40;
-        let force_dot_t65 = r_1 * thrust;
-        let force_dot_t66 = force_dot_t65 - params.g;
-        let force_dot_t67 = force_dot_t66 - p_star[2][1];
-        let force_dot_t68 = u_d_omega_t33 * force_dot_t67;
-        let force_dot_t69 = force_dot_t67 + force_dot_t68;
-        let force_dot_t70 = force_t9 + force_dot_t69;
-        let lyapunov_dot_t42 = lyapunov_z_2 * force_dot_t70;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t71 = force_dot_t59 * force_dot_t70;
-        let force_dot_t72 = force_t11 * force_t9;
-        let force_dot_t82: f32 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t73 = psi_t9 * psi_t9;
-            let force_dot_t74 = psi_t6 * force_dot_t68;
-            let force_dot_t75 = psi_t6 * psi_t6;
-            let force_dot_t76 = force_t9 + force_dot_t67;
-            let force_dot_t77 = force_dot_t75 * force_dot_t76;
-            let force_dot_t78 = omega_1_excess_2 * force_dot_t77;
-            let force_dot_t79 = force_dot_t74 - force_dot_t78;
-            let force_dot_t80 = force_dot_t73 * force_dot_t79;
-            let force_dot_t81 = -force_dot_t80;
-            force_dot_t81
-        };
-        let force_dot_t83 = params.k * force_dot_t82;
-        let force_dot_t84 = u_sigma_2 * force_dot_t83;
-        let force_dot_t85 = force_dot_t72 + force_dot_t84;
-        let force_dot_t86 = force_t8 * force_dot_t85;
-        let force_dot_t87 = force_t8 * force_t8;
-        let force_dot_t88 = force_dot_t37 * force_dot_t67;
-        let force_dot_t89 = force_dot_t87 * force_dot_t88;
-        let force_dot_t90 = force_t12 * force_dot_t89;
-        let force_dot_t91 = force_dot_t86 - force_dot_t90;
-        let force_dot_t92 = force_dot_t71 + force_dot_t91;
-        let force_dot_t93 = force_t9 * force_dot_t89;
-        let force_dot_t94 = e_v_1 * force_dot_t26;
-        let force_dot_t95 = e_v_1 * force_dot_t94;
-        let force_dot_t96 = u_d_sigma_2 * force_dot_t67;
-        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-        let force_dot_t98 = force_t8 * force_dot_t97;
-        let force_dot_t99 = force_dot_t98 - force_dot_t93;
-        let force_dot_t100 = force_dot_t92 + force_dot_t99;
-        let force_dot_1 = p_star[3][1] - force_dot_t100;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t101 = force_dot_t48 * force_dot_t64;
-        let force_dot_t102 = force_t3 * force_t1;
-        let force_dot_t111: f32 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t103 = psi_t4 * psi_t4;
-            let force_dot_t104 = psi_t1 * force_dot_t62;
-            let force_dot_t105 = psi_t1 * psi_t1;
-            let force_dot_t106 = force_t1 - force_dot_t61;
-            let force_dot_t107 = force_dot_t105 * force_dot_t106;
-            let force_dot_t108 = omega_1_excess * force_dot_t107;
-            let force_dot_t109 = force_dot_t104 + force_dot_t108;
-            let force_dot_t110 = force_dot_t103 * force_dot_t109;
-            force_dot_t110
-        };
-        let force_dot_t112 = params.k * force_dot_t111;
-        let force_dot_t113 = u_sigma * force_dot_t112;
-        let force_dot_t114 = force_dot_t102 + force_dot_t113;
-        let force_dot_t115 = force_t0 * force_dot_t114;
-        let force_dot_t116 = force_t0 * force_t0;
-        let force_dot_t117 = force_dot_t18 * force_dot_t61;
-        let force_dot_t118 = force_dot_t116 * force_dot_t117;
-        let force_dot_t119 = force_t4 * force_dot_t118;
-        let force_dot_t120 = force_dot_t115 + force_dot_t119;
-        let force_dot_t121 = force_dot_t101 + force_dot_t120;
-        let force_dot_t122 = force_t1 * force_dot_t118;
-        let force_dot_t123 = e_v_0 * force_dot_t7;
-        let force_dot_t124 = e_v_0 * force_dot_t123;
-        let force_dot_t125 = u_d_sigma * force_dot_t61;
-        let force_dot_t126 = force_dot_t124 - force_dot_t125;
-        let force_dot_t127 = force_t0 * force_dot_t126;
-        let force_dot_t128 = force_dot_t122 + force_dot_t127;
-        let force_dot_t129 = force_dot_t121 + force_dot_t128;
-        let force_dot_0 = p_star[3][0] - force_dot_t129;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t45 = r_1 * omega;
-        let lyapunov_dot_t46 = r_star_0 * lyapunov_dot_t45;
-        let lyapunov_dot_t47 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t48 = lyapunov_dot_t46 + lyapunov_dot_t47;
-        let lyapunov_dot_t49 = thrust_t0 * omega;
-        let lyapunov_dot_t50 = r_star_1 * lyapunov_dot_t49;
-        let lyapunov_dot_t51 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t52 = lyapunov_dot_t51 - lyapunov_dot_t50;
-        let lyapunov_dot_t53 = lyapunov_dot_t52 - lyapunov_dot_t48;
-        let lyapunov_dot_t54 = params.w * lyapunov_dot_t53;
-        let lyapunov_dot = lyapunov_dot_t44 - lyapunov_dot_t54;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -1748,28 +1748,20 @@ pub mod bounded_smooth {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let u_sigma_t0 = e_p_0 * e_p_0;
-        let u_sigma_t1 = 1.0 + u_sigma_t0;
-        let u_sigma_t2 = libm::sqrt(u_sigma_t1);
-        let sigma_int = u_sigma_t2 - 1.0;
-        let lyapunov_t0 = params.k * sigma_int;
-        let u_sigma_t3 = 1.0 / u_sigma_t2;
-        let u_sigma = e_p_0 * u_sigma_t3;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t0 = e_v_0 * e_v_0;
-        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t0 = e_v_1 * e_v_1;
+        let omega_1_excess_t1 = e_v_1 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let omega_1_excess_t3 = 28.0 * e_v_1;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_0 < -2.0 {
+        let force_dot_t0 = 24.0 * e_v_1;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
             let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
             let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_0;
+            let u_d_omega_t1 = 36.0 * e_v_1;
             let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
             let u_d_omega_t3 = 28.0 + u_d_omega_t2;
             let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
@@ -1777,26 +1769,26 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_0 < -1.0 {
-                let switch_1 = 1.0 + e_v_0;
-                let omega_1_excess_t9 = switch_1 * switch_1;
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_1 < -1.0 {
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t9 = switch_5 * switch_5;
+                let u_d_omega_t5 = switch_5 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
                 let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_1 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_2 = e_v_0 - 1.0;
-                        let omega_1_excess_t12 = switch_2 * switch_2;
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
                         let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -1805,7 +1797,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
                         let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_0;
+                        let u_d_omega_t9 = -36.0 * e_v_1;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
@@ -1819,33 +1811,20 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_0 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let sigma_t0 = lyapunov_z * lyapunov_z;
-        let lyapunov_t1 = 0.5 * sigma_t0;
-        let lyapunov = lyapunov_t0 + lyapunov_t1;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let u_sigma_t4 = e_p_1 * e_p_1;
-        let u_sigma_t5 = 1.0 + u_sigma_t4;
-        let u_sigma_t6 = libm::sqrt(u_sigma_t5);
-        let sigma_int_2 = u_sigma_t6 - 1.0;
-        let lyapunov_t2 = params.k * sigma_int_2;
-        let u_sigma_t7 = 1.0 / u_sigma_t6;
-        let u_sigma_2 = e_p_1 * u_sigma_t7;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t23 = e_v_1 * e_v_1;
-        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t18 = 36.0 * e_v_0;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
@@ -1853,26 +1832,26 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1 < -1.0 {
-                let switch_5 = 1.0 + e_v_1;
-                let omega_1_excess_t32 = switch_5 * switch_5;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0 < -1.0 {
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_1 * switch_1;
+                let u_d_omega_t22 = switch_1 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_6 = e_v_1 - 1.0;
-                        let omega_1_excess_t35 = switch_6 * switch_6;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_2 * switch_2;
+                        let u_d_omega_t24 = switch_2 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
                         (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
@@ -1881,7 +1860,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
@@ -1895,31 +1874,33 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let sigma_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t3 = 0.5 * sigma_t1;
-        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let sigma_t2 = 1.0 + sigma_t0;
-        let sigma_t3 = libm::sqrt(sigma_t2);
-        let sigma_t4 = 1.0 / sigma_t3;
-        let sigma = lyapunov_z * sigma_t4;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrt(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t2 = omega_1_excess_2 * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f64 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
         let force_t0 = params.k * psi;
+        let u_omega = e_v_0 + omega_1_excess_2;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrt(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
         let force_t1 = u_sigma * force_t0;
-        let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_d_omega = 1.0 + u_d_omega_t33;
         let force_t2 = 1.0 / u_d_omega;
         let force_t3 = force_t1 * force_t2;
         let force_t4 = sigma + force_t3;
@@ -1930,26 +1911,33 @@ pub mod bounded_smooth {
         let force_t5 = u_d_sigma * e_v_0;
         let force_t6 = force_t2 * force_t5;
         let force_t7 = force_t4 + force_t6;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let sigma_t5 = 1.0 + sigma_t1;
-        let sigma_t6 = libm::sqrt(sigma_t5);
-        let sigma_t7 = 1.0 / sigma_t6;
-        let sigma_2 = lyapunov_z_2 * sigma_t7;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrt(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t7 = omega_1_excess * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f64 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
         let force_t8 = params.k * psi_2;
+        let u_omega_2 = e_v_1 + omega_1_excess;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrt(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
         let force_t9 = u_sigma_2 * force_t8;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let u_d_omega_2 = 1.0 + u_d_omega_t16;
         let force_t10 = 1.0 / u_d_omega_2;
         let force_t11 = force_t9 * force_t10;
         let force_t12 = sigma_2 + force_t11;
@@ -1962,199 +1950,211 @@ pub mod bounded_smooth {
         let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sin(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cos(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t22 = e_p_1 * e_v_1;
+        let force_dot_t23 = u_sigma_t7 * force_dot_t22;
+        let force_dot_t24 = u_sigma_t7 * e_v_1;
+        let force_dot_t25 = u_d_sigma_t3 * force_dot_t23;
+        let force_dot_t26 = e_p_1 * force_dot_t25;
+        let force_dot_t27 = force_dot_t24 - force_dot_t26;
+        let force_dot_t28 = r_1 * thrust;
+        let force_dot_t29 = force_dot_t28 - params.g;
+        let force_dot_t30 = force_dot_t29 - p_star[2][1];
+        let force_dot_t31 = u_d_omega_t16 * force_dot_t30;
+        let force_dot_t41: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t32 = psi_t6 * psi_t6;
+            let force_dot_t33 = force_dot_t27 + force_dot_t30;
+            let force_dot_t34 = force_dot_t32 * force_dot_t33;
+            let force_dot_t35 = omega_1_excess * force_dot_t34;
+            let force_dot_t36 = psi_t6 * force_dot_t31;
+            let force_dot_t37 = force_dot_t36 - force_dot_t35;
+            let force_dot_t38 = psi_t9 * psi_t9;
+            let force_dot_t39 = force_dot_t38 * force_dot_t37;
+            let force_dot_t40 = -force_dot_t39;
+            force_dot_t40
+        };
+        let force_dot_t42 = e_p_0 * e_v_0;
+        let force_dot_t43 = u_sigma_t3 * force_dot_t42;
+        let force_dot_t44 = u_sigma_t3 * e_v_0;
+        let force_dot_t45 = u_d_sigma_t0 * force_dot_t43;
+        let force_dot_t46 = e_p_0 * force_dot_t45;
+        let force_dot_t47 = force_dot_t44 - force_dot_t46;
+        let force_dot_t48 = thrust_t0 * thrust;
+        let force_dot_t49 = p_star[2][0] + force_dot_t48;
+        let force_dot_t50 = u_d_omega_t33 * force_dot_t49;
+        let force_dot_t59: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t51 = psi_t1 * psi_t1;
+            let force_dot_t52 = force_dot_t47 - force_dot_t49;
+            let force_dot_t53 = force_dot_t51 * force_dot_t52;
+            let force_dot_t54 = omega_1_excess_2 * force_dot_t53;
+            let force_dot_t55 = psi_t1 * force_dot_t50;
+            let force_dot_t56 = force_dot_t55 + force_dot_t54;
+            let force_dot_t57 = psi_t4 * psi_t4;
+            let force_dot_t58 = force_dot_t57 * force_dot_t56;
+            force_dot_t58
+        };
+        let force_dot_t60 = force_dot_t49 + force_dot_t50;
+        let force_dot_t61 = force_dot_t47 - force_dot_t60;
+        let force_dot_t62 = sigma_t3 * force_dot_t61;
+        let force_dot_t63 = lyapunov_z * force_dot_t61;
+        let force_dot_t64 = sigma_t3 * force_dot_t63;
+        let force_dot_t65 = sigma_t3 * sigma_t3;
+        let force_dot_t66 = force_dot_t65 * force_dot_t64;
+        let force_dot_t67 = lyapunov_z * force_dot_t66;
+        let force_dot_t68 = force_dot_t62 - force_dot_t67;
+        let force_dot_t69 = params.k * force_dot_t59;
+        let force_dot_t70 = u_sigma * force_dot_t69;
+        let force_dot_t71 = force_t0 * force_dot_t47;
+        let force_dot_t72 = force_dot_t71 + force_dot_t70;
+        let force_dot_t73 = force_dot_t21 * force_dot_t49;
+        let force_dot_t74 = force_t2 * force_t2;
+        let force_dot_t75 = force_dot_t74 * force_dot_t73;
+        let force_dot_t76 = force_t2 * force_dot_t72;
+        let force_dot_t77 = force_t1 * force_dot_t75;
+        let force_dot_t78 = force_dot_t76 + force_dot_t77;
+        let force_dot_t79 = force_dot_t68 + force_dot_t78;
+        let force_dot_t80 = force_t5 * force_dot_t75;
+        let force_dot_t81 = u_d_sigma * force_dot_t49;
+        let force_dot_t82 = u_d_sigma_t0 * force_dot_t47;
+        let force_dot_t83 = u_sigma_t3 * force_dot_t45;
+        let force_dot_t84 = u_sigma * force_dot_t83;
+        let force_dot_t85 = -2.0 * force_dot_t84;
+        let force_dot_t86 = force_dot_t82 + force_dot_t85;
+        let force_dot_t87 = e_p_0 * force_dot_t86;
+        let force_dot_t88 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t89 = force_dot_t88 + force_dot_t87;
+        let force_dot_t90 = force_dot_t45 + force_dot_t89;
+        let force_dot_t91 = e_v_0 * force_dot_t90;
+        let force_dot_t92 = force_dot_t91 + force_dot_t81;
+        let force_dot_t93 = force_t2 * force_dot_t92;
+        let force_dot_t94 = force_dot_t80 - force_dot_t93;
+        let force_dot_t95 = force_dot_t79 + force_dot_t94;
+        let force_dot_t96 = force_dot_t30 + force_dot_t31;
+        let force_dot_t97 = force_dot_t27 + force_dot_t96;
+        let force_dot_t98 = sigma_t7 * force_dot_t97;
+        let force_dot_t99 = lyapunov_z_2 * force_dot_t97;
+        let force_dot_t100 = sigma_t7 * force_dot_t99;
+        let force_dot_t101 = sigma_t7 * sigma_t7;
+        let force_dot_t102 = force_dot_t101 * force_dot_t100;
+        let force_dot_t103 = lyapunov_z_2 * force_dot_t102;
+        let force_dot_t104 = force_dot_t98 - force_dot_t103;
+        let force_dot_t105 = params.k * force_dot_t41;
+        let force_dot_t106 = u_sigma_2 * force_dot_t105;
+        let force_dot_t107 = force_t8 * force_dot_t27;
+        let force_dot_t108 = force_dot_t107 + force_dot_t106;
+        let force_dot_t109 = force_dot_t10 * force_dot_t30;
+        let force_dot_t110 = force_t10 * force_t10;
+        let force_dot_t111 = force_dot_t110 * force_dot_t109;
+        let force_dot_t112 = force_t10 * force_dot_t108;
+        let force_dot_t113 = force_t9 * force_dot_t111;
+        let force_dot_t114 = force_dot_t112 - force_dot_t113;
+        let force_dot_t115 = force_dot_t104 + force_dot_t114;
+        let force_dot_t116 = force_t13 * force_dot_t111;
+        let force_dot_t117 = u_d_sigma_2 * force_dot_t30;
+        let force_dot_t118 = u_d_sigma_t3 * force_dot_t27;
+        let force_dot_t119 = u_sigma_t7 * force_dot_t25;
+        let force_dot_t120 = u_sigma_2 * force_dot_t119;
+        let force_dot_t121 = -2.0 * force_dot_t120;
+        let force_dot_t122 = force_dot_t118 + force_dot_t121;
+        let force_dot_t123 = e_p_1 * force_dot_t122;
+        let force_dot_t124 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t125 = force_dot_t124 + force_dot_t123;
+        let force_dot_t126 = force_dot_t25 + force_dot_t125;
+        let force_dot_t127 = e_v_1 * force_dot_t126;
+        let force_dot_t128 = force_dot_t117 - force_dot_t127;
+        let force_dot_t129 = force_t10 * force_dot_t128;
+        let force_dot_t130 = force_dot_t129 - force_dot_t116;
+        let force_dot_t131 = force_dot_t115 + force_dot_t130;
+        let force_dot_1 = p_star[3][1] - force_dot_t131;
+        let force_dot_0 = p_star[3][0] - force_dot_t95;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t4 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t5 = r_1 * r_star_1;
-        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
-        let lyapunov_t7 = 1.0 - lyapunov_t6;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t0 = r_1 * omega;
+        let lyapunov_dot_t1 = r_star_0 * lyapunov_dot_t0;
+        let lyapunov_dot_t2 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t3 = lyapunov_dot_t1 + lyapunov_dot_t2;
+        let lyapunov_dot_t4 = thrust_t0 * omega;
+        let lyapunov_dot_t5 = r_star_1 * lyapunov_dot_t4;
+        let lyapunov_dot_t6 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t7 = lyapunov_dot_t6 - lyapunov_dot_t5;
+        let lyapunov_dot_t8 = lyapunov_dot_t7 - lyapunov_dot_t3;
+        let lyapunov_dot_t9 = params.k * force_dot_t43;
+        let lyapunov_dot_t10 = force_dot_t63 + lyapunov_dot_t9;
+        let lyapunov_dot_t11 = params.k * force_dot_t23;
+        let lyapunov_dot_t12 = force_dot_t99 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = lyapunov_dot_t10 + lyapunov_dot_t12;
+        let lyapunov_dot_t14 = params.w * lyapunov_dot_t8;
+        let lyapunov_dot = lyapunov_dot_t13 - lyapunov_dot_t14;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = 0.5 * sigma_t0;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t4 = params.k * sigma_int;
+        let lyapunov = lyapunov_t4 + lyapunov_t3;
+        let lyapunov_t5 = 0.5 * sigma_t4;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t6 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t6 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t7 = 1.0 - lyapunov_t2;
         let lyapunov_t8 = params.w * lyapunov_t7;
         let lyapunov_3 = v_pv2 + lyapunov_t8;
-        let force_dot_t22 = u_sigma_t3 * e_v_0;
-        let force_dot_t23 = e_p_0 * e_v_0;
-        let force_dot_t24 = u_sigma_t3 * force_dot_t23;
-        let force_dot_t25 = u_d_sigma_t0 * force_dot_t24;
-        let force_dot_t26 = e_p_0 * force_dot_t25;
-        let force_dot_t27 = force_dot_t22 - force_dot_t26;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t28 = thrust_t0 * thrust;
-        let force_dot_t29 = p_star[2][0] + force_dot_t28;
-        let force_dot_t30 = u_d_omega_t16 * force_dot_t29;
-        let force_dot_t31 = force_dot_t29 + force_dot_t30;
-        let force_dot_t32 = force_dot_t27 - force_dot_t31;
-        let force_dot_t33 = lyapunov_z * force_dot_t32;
-        let lyapunov_dot_t0 = params.k * force_dot_t24;
-        let lyapunov_dot_t1 = force_dot_t33 + lyapunov_dot_t0;
-        let force_dot_t34 = u_sigma_t7 * e_v_1;
-        let force_dot_t35 = e_p_1 * e_v_1;
-        let force_dot_t36 = u_sigma_t7 * force_dot_t35;
-        let force_dot_t37 = u_d_sigma_t3 * force_dot_t36;
-        let force_dot_t38 = e_p_1 * force_dot_t37;
-        let force_dot_t39 = force_dot_t34 - force_dot_t38;
-        let force_dot_t40 = r_1 * thrust;
-        let force_dot_t41 = force_dot_t40 - params.g;
-        let force_dot_t42 = force_dot_t41 - p_star[2][1];
-        let force_dot_t43 = u_d_omega_t33 * force_dot_t42;
-        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-        let force_dot_t45 = force_dot_t39 + force_dot_t44;
-        let force_dot_t46 = lyapunov_z_2 * force_dot_t45;
-        let lyapunov_dot_t2 = params.k * force_dot_t36;
-        let lyapunov_dot_t3 = force_dot_t46 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t47 = sigma_t7 * force_dot_t45;
-        let force_dot_t48 = sigma_t7 * sigma_t7;
-        let force_dot_t49 = sigma_t7 * force_dot_t46;
-        let force_dot_t50 = force_dot_t48 * force_dot_t49;
-        let force_dot_t51 = lyapunov_z_2 * force_dot_t50;
-        let force_dot_t52 = force_dot_t47 - force_dot_t51;
-        let force_dot_t53 = force_t8 * force_dot_t39;
-        let force_dot_t63: f64 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t54 = psi_t9 * psi_t9;
-            let force_dot_t55 = psi_t6 * force_dot_t43;
-            let force_dot_t56 = psi_t6 * psi_t6;
-            let force_dot_t57 = force_dot_t39 + force_dot_t42;
-            let force_dot_t58 = force_dot_t56 * force_dot_t57;
-            let force_dot_t59 = omega_1_excess_2 * force_dot_t58;
-            let force_dot_t60 = force_dot_t55 - force_dot_t59;
-            let force_dot_t61 = force_dot_t54 * force_dot_t60;
-            let force_dot_t62 = -force_dot_t61;
-            force_dot_t62
-        };
-        let force_dot_t64 = params.k * force_dot_t63;
-        let force_dot_t65 = u_sigma_2 * force_dot_t64;
-        let force_dot_t66 = force_dot_t53 + force_dot_t65;
-        let force_dot_t67 = force_t10 * force_dot_t66;
-        let force_dot_t68 = force_t10 * force_t10;
-        let force_dot_t69 = force_dot_t21 * force_dot_t42;
-        let force_dot_t70 = force_dot_t68 * force_dot_t69;
-        let force_dot_t71 = force_t9 * force_dot_t70;
-        let force_dot_t72 = force_dot_t67 - force_dot_t71;
-        let force_dot_t73 = force_dot_t52 + force_dot_t72;
-        let force_dot_t74 = force_t13 * force_dot_t70;
-        let force_dot_t75 = u_d_sigma_t4 * e_v_1;
-        let force_dot_t76 = u_d_sigma_t3 * force_dot_t39;
-        let force_dot_t77 = u_sigma_t7 * force_dot_t37;
-        let force_dot_t78 = u_sigma_2 * force_dot_t77;
-        let force_dot_t79 = -2.0 * force_dot_t78;
-        let force_dot_t80 = force_dot_t76 + force_dot_t79;
-        let force_dot_t81 = e_p_1 * force_dot_t80;
-        let force_dot_t82 = force_dot_t75 + force_dot_t81;
-        let force_dot_t83 = force_dot_t37 + force_dot_t82;
-        let force_dot_t84 = e_v_1 * force_dot_t83;
-        let force_dot_t85 = u_d_sigma_2 * force_dot_t42;
-        let force_dot_t86 = force_dot_t85 - force_dot_t84;
-        let force_dot_t87 = force_t10 * force_dot_t86;
-        let force_dot_t88 = force_dot_t87 - force_dot_t74;
-        let force_dot_t89 = force_dot_t73 + force_dot_t88;
-        let force_dot_1 = p_star[3][1] - force_dot_t89;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t90 = sigma_t4 * force_dot_t32;
-        let force_dot_t91 = sigma_t4 * sigma_t4;
-        let force_dot_t92 = sigma_t4 * force_dot_t33;
-        let force_dot_t93 = force_dot_t91 * force_dot_t92;
-        let force_dot_t94 = lyapunov_z * force_dot_t93;
-        let force_dot_t95 = force_dot_t90 - force_dot_t94;
-        let force_dot_t96 = force_t0 * force_dot_t27;
-        let force_dot_t105: f64 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t97 = psi_t4 * psi_t4;
-            let force_dot_t98 = psi_t1 * force_dot_t30;
-            let force_dot_t99 = psi_t1 * psi_t1;
-            let force_dot_t100 = force_dot_t27 - force_dot_t29;
-            let force_dot_t101 = force_dot_t99 * force_dot_t100;
-            let force_dot_t102 = omega_1_excess * force_dot_t101;
-            let force_dot_t103 = force_dot_t98 + force_dot_t102;
-            let force_dot_t104 = force_dot_t97 * force_dot_t103;
-            force_dot_t104
-        };
-        let force_dot_t106 = params.k * force_dot_t105;
-        let force_dot_t107 = u_sigma * force_dot_t106;
-        let force_dot_t108 = force_dot_t96 + force_dot_t107;
-        let force_dot_t109 = force_t2 * force_dot_t108;
-        let force_dot_t110 = force_t2 * force_t2;
-        let force_dot_t111 = force_dot_t10 * force_dot_t29;
-        let force_dot_t112 = force_dot_t110 * force_dot_t111;
-        let force_dot_t113 = force_t1 * force_dot_t112;
-        let force_dot_t114 = force_dot_t109 + force_dot_t113;
-        let force_dot_t115 = force_dot_t95 + force_dot_t114;
-        let force_dot_t116 = force_t5 * force_dot_t112;
-        let force_dot_t117 = u_d_sigma_t1 * e_v_0;
-        let force_dot_t118 = u_d_sigma_t0 * force_dot_t27;
-        let force_dot_t119 = u_sigma_t3 * force_dot_t25;
-        let force_dot_t120 = u_sigma * force_dot_t119;
-        let force_dot_t121 = -2.0 * force_dot_t120;
-        let force_dot_t122 = force_dot_t118 + force_dot_t121;
-        let force_dot_t123 = e_p_0 * force_dot_t122;
-        let force_dot_t124 = force_dot_t117 + force_dot_t123;
-        let force_dot_t125 = force_dot_t25 + force_dot_t124;
-        let force_dot_t126 = e_v_0 * force_dot_t125;
-        let force_dot_t127 = u_d_sigma * force_dot_t29;
-        let force_dot_t128 = force_dot_t126 + force_dot_t127;
-        let force_dot_t129 = force_t2 * force_dot_t128;
-        let force_dot_t130 = force_dot_t116 - force_dot_t129;
-        let force_dot_t131 = force_dot_t115 + force_dot_t130;
-        let force_dot_0 = p_star[3][0] - force_dot_t131;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t5 = r_1 * omega;
-        let lyapunov_dot_t6 = r_star_0 * lyapunov_dot_t5;
-        let lyapunov_dot_t7 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t8 = lyapunov_dot_t6 + lyapunov_dot_t7;
-        let lyapunov_dot_t9 = thrust_t0 * omega;
-        let lyapunov_dot_t10 = r_star_1 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t12 = lyapunov_dot_t11 - lyapunov_dot_t10;
-        let lyapunov_dot_t13 = lyapunov_dot_t12 - lyapunov_dot_t8;
-        let lyapunov_dot_t14 = params.w * lyapunov_dot_t13;
-        let lyapunov_dot = lyapunov_dot_t4 - lyapunov_dot_t14;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -2175,28 +2175,20 @@ pub mod bounded_smooth {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let u_sigma_t0 = e_p_0 * e_p_0;
-        let u_sigma_t1 = 1.0 + u_sigma_t0;
-        let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
-        let sigma_int = u_sigma_t2 - 1.0;
-        let lyapunov_t0 = params.k * sigma_int;
-        let u_sigma_t3 = 1.0 / u_sigma_t2;
-        let u_sigma = e_p_0 * u_sigma_t3;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t0 = e_v_0 * e_v_0;
-        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t0 = e_v_1 * e_v_1;
+        let omega_1_excess_t1 = e_v_1 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let omega_1_excess_t3 = 28.0 * e_v_1;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t0 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_0 < -2.0 {
+        let force_dot_t0 = 24.0 * e_v_1;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
             let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
             let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_0;
+            let u_d_omega_t1 = 36.0 * e_v_1;
             let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
             let u_d_omega_t3 = 28.0 + u_d_omega_t2;
             let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
@@ -2204,26 +2196,26 @@ pub mod bounded_smooth {
             let force_dot_t2 = 0.041666668 * force_dot_t1;
             (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_0 < -1.0 {
-                let switch_1 = 1.0 + e_v_0;
-                let omega_1_excess_t9 = switch_1 * switch_1;
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_1 < -1.0 {
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t9 = switch_5 * switch_5;
+                let u_d_omega_t5 = switch_5 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
                 let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_1 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_2 = e_v_0 - 1.0;
-                        let omega_1_excess_t12 = switch_2 * switch_2;
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t12 = switch_6 * switch_6;
+                        let u_d_omega_t7 = switch_6 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
                         let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_2 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -2232,7 +2224,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
                         let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_0;
+                        let u_d_omega_t9 = -36.0 * e_v_1;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
@@ -2246,33 +2238,20 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_0 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let sigma_t0 = lyapunov_z * lyapunov_z;
-        let lyapunov_t1 = 0.5 * sigma_t0;
-        let lyapunov = lyapunov_t0 + lyapunov_t1;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let u_sigma_t4 = e_p_1 * e_p_1;
-        let u_sigma_t5 = 1.0 + u_sigma_t4;
-        let u_sigma_t6 = libm::sqrtf(u_sigma_t5);
-        let sigma_int_2 = u_sigma_t6 - 1.0;
-        let lyapunov_t2 = params.k * sigma_int_2;
-        let u_sigma_t7 = 1.0 / u_sigma_t6;
-        let u_sigma_2 = e_p_1 * u_sigma_t7;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t23 = e_v_1 * e_v_1;
-        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t11 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t18 = 36.0 * e_v_0;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
@@ -2280,26 +2259,26 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1 < -1.0 {
-                let switch_5 = 1.0 + e_v_1;
-                let omega_1_excess_t32 = switch_5 * switch_5;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0 < -1.0 {
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_1 * switch_1;
+                let u_d_omega_t22 = switch_1 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_6 = e_v_1 - 1.0;
-                        let omega_1_excess_t35 = switch_6 * switch_6;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_2 * switch_2;
+                        let u_d_omega_t24 = switch_2 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
                         (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
@@ -2308,7 +2287,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
@@ -2322,31 +2301,33 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let sigma_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t3 = 0.5 * sigma_t1;
-        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let sigma_t2 = 1.0 + sigma_t0;
-        let sigma_t3 = libm::sqrtf(sigma_t2);
-        let sigma_t4 = 1.0 / sigma_t3;
-        let sigma = lyapunov_z * sigma_t4;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t2 = omega_1_excess_2 * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f32 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
         let force_t0 = params.k * psi;
+        let u_omega = e_v_0 + omega_1_excess_2;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrtf(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
         let force_t1 = u_sigma * force_t0;
-        let u_d_omega = 1.0 + u_d_omega_t16;
+        let u_d_omega = 1.0 + u_d_omega_t33;
         let force_t2 = 1.0 / u_d_omega;
         let force_t3 = force_t1 * force_t2;
         let force_t4 = sigma + force_t3;
@@ -2357,26 +2338,33 @@ pub mod bounded_smooth {
         let force_t5 = u_d_sigma * e_v_0;
         let force_t6 = force_t2 * force_t5;
         let force_t7 = force_t4 + force_t6;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let sigma_t5 = 1.0 + sigma_t1;
-        let sigma_t6 = libm::sqrtf(sigma_t5);
-        let sigma_t7 = 1.0 / sigma_t6;
-        let sigma_2 = lyapunov_z_2 * sigma_t7;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrtf(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t7 = omega_1_excess * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f32 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
         let force_t8 = params.k * psi_2;
+        let u_omega_2 = e_v_1 + omega_1_excess;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrtf(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
         let force_t9 = u_sigma_2 * force_t8;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let u_d_omega_2 = 1.0 + u_d_omega_t16;
         let force_t10 = 1.0 / u_d_omega_2;
         let force_t11 = force_t9 * force_t10;
         let force_t12 = sigma_2 + force_t11;
@@ -2389,199 +2377,211 @@ pub mod bounded_smooth {
         let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sinf(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cosf(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t22 = e_p_1 * e_v_1;
+        let force_dot_t23 = u_sigma_t7 * force_dot_t22;
+        let force_dot_t24 = u_sigma_t7 * e_v_1;
+        let force_dot_t25 = u_d_sigma_t3 * force_dot_t23;
+        let force_dot_t26 = e_p_1 * force_dot_t25;
+        let force_dot_t27 = force_dot_t24 - force_dot_t26;
+        let force_dot_t28 = r_1 * thrust;
+        let force_dot_t29 = force_dot_t28 - params.g;
+        let force_dot_t30 = force_dot_t29 - p_star[2][1];
+        let force_dot_t31 = u_d_omega_t16 * force_dot_t30;
+        let force_dot_t41: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t32 = psi_t6 * psi_t6;
+            let force_dot_t33 = force_dot_t27 + force_dot_t30;
+            let force_dot_t34 = force_dot_t32 * force_dot_t33;
+            let force_dot_t35 = omega_1_excess * force_dot_t34;
+            let force_dot_t36 = psi_t6 * force_dot_t31;
+            let force_dot_t37 = force_dot_t36 - force_dot_t35;
+            let force_dot_t38 = psi_t9 * psi_t9;
+            let force_dot_t39 = force_dot_t38 * force_dot_t37;
+            let force_dot_t40 = -force_dot_t39;
+            force_dot_t40
+        };
+        let force_dot_t42 = e_p_0 * e_v_0;
+        let force_dot_t43 = u_sigma_t3 * force_dot_t42;
+        let force_dot_t44 = u_sigma_t3 * e_v_0;
+        let force_dot_t45 = u_d_sigma_t0 * force_dot_t43;
+        let force_dot_t46 = e_p_0 * force_dot_t45;
+        let force_dot_t47 = force_dot_t44 - force_dot_t46;
+        let force_dot_t48 = thrust_t0 * thrust;
+        let force_dot_t49 = p_star[2][0] + force_dot_t48;
+        let force_dot_t50 = u_d_omega_t33 * force_dot_t49;
+        let force_dot_t59: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t51 = psi_t1 * psi_t1;
+            let force_dot_t52 = force_dot_t47 - force_dot_t49;
+            let force_dot_t53 = force_dot_t51 * force_dot_t52;
+            let force_dot_t54 = omega_1_excess_2 * force_dot_t53;
+            let force_dot_t55 = psi_t1 * force_dot_t50;
+            let force_dot_t56 = force_dot_t55 + force_dot_t54;
+            let force_dot_t57 = psi_t4 * psi_t4;
+            let force_dot_t58 = force_dot_t57 * force_dot_t56;
+            force_dot_t58
+        };
+        let force_dot_t60 = force_dot_t49 + force_dot_t50;
+        let force_dot_t61 = force_dot_t47 - force_dot_t60;
+        let force_dot_t62 = sigma_t3 * force_dot_t61;
+        let force_dot_t63 = lyapunov_z * force_dot_t61;
+        let force_dot_t64 = sigma_t3 * force_dot_t63;
+        let force_dot_t65 = sigma_t3 * sigma_t3;
+        let force_dot_t66 = force_dot_t65 * force_dot_t64;
+        let force_dot_t67 = lyapunov_z * force_dot_t66;
+        let force_dot_t68 = force_dot_t62 - force_dot_t67;
+        let force_dot_t69 = params.k * force_dot_t59;
+        let force_dot_t70 = u_sigma * force_dot_t69;
+        let force_dot_t71 = force_t0 * force_dot_t47;
+        let force_dot_t72 = force_dot_t71 + force_dot_t70;
+        let force_dot_t73 = force_dot_t21 * force_dot_t49;
+        let force_dot_t74 = force_t2 * force_t2;
+        let force_dot_t75 = force_dot_t74 * force_dot_t73;
+        let force_dot_t76 = force_t2 * force_dot_t72;
+        let force_dot_t77 = force_t1 * force_dot_t75;
+        let force_dot_t78 = force_dot_t76 + force_dot_t77;
+        let force_dot_t79 = force_dot_t68 + force_dot_t78;
+        let force_dot_t80 = force_t5 * force_dot_t75;
+        let force_dot_t81 = u_d_sigma * force_dot_t49;
+        let force_dot_t82 = u_d_sigma_t0 * force_dot_t47;
+        let force_dot_t83 = u_sigma_t3 * force_dot_t45;
+        let force_dot_t84 = u_sigma * force_dot_t83;
+        let force_dot_t85 = -2.0 * force_dot_t84;
+        let force_dot_t86 = force_dot_t82 + force_dot_t85;
+        let force_dot_t87 = e_p_0 * force_dot_t86;
+        let force_dot_t88 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t89 = force_dot_t88 + force_dot_t87;
+        let force_dot_t90 = force_dot_t45 + force_dot_t89;
+        let force_dot_t91 = e_v_0 * force_dot_t90;
+        let force_dot_t92 = force_dot_t91 + force_dot_t81;
+        let force_dot_t93 = force_t2 * force_dot_t92;
+        let force_dot_t94 = force_dot_t80 - force_dot_t93;
+        let force_dot_t95 = force_dot_t79 + force_dot_t94;
+        let force_dot_t96 = force_dot_t30 + force_dot_t31;
+        let force_dot_t97 = force_dot_t27 + force_dot_t96;
+        let force_dot_t98 = sigma_t7 * force_dot_t97;
+        let force_dot_t99 = lyapunov_z_2 * force_dot_t97;
+        let force_dot_t100 = sigma_t7 * force_dot_t99;
+        let force_dot_t101 = sigma_t7 * sigma_t7;
+        let force_dot_t102 = force_dot_t101 * force_dot_t100;
+        let force_dot_t103 = lyapunov_z_2 * force_dot_t102;
+        let force_dot_t104 = force_dot_t98 - force_dot_t103;
+        let force_dot_t105 = params.k * force_dot_t41;
+        let force_dot_t106 = u_sigma_2 * force_dot_t105;
+        let force_dot_t107 = force_t8 * force_dot_t27;
+        let force_dot_t108 = force_dot_t107 + force_dot_t106;
+        let force_dot_t109 = force_dot_t10 * force_dot_t30;
+        let force_dot_t110 = force_t10 * force_t10;
+        let force_dot_t111 = force_dot_t110 * force_dot_t109;
+        let force_dot_t112 = force_t10 * force_dot_t108;
+        let force_dot_t113 = force_t9 * force_dot_t111;
+        let force_dot_t114 = force_dot_t112 - force_dot_t113;
+        let force_dot_t115 = force_dot_t104 + force_dot_t114;
+        let force_dot_t116 = force_t13 * force_dot_t111;
+        let force_dot_t117 = u_d_sigma_2 * force_dot_t30;
+        let force_dot_t118 = u_d_sigma_t3 * force_dot_t27;
+        let force_dot_t119 = u_sigma_t7 * force_dot_t25;
+        let force_dot_t120 = u_sigma_2 * force_dot_t119;
+        let force_dot_t121 = -2.0 * force_dot_t120;
+        let force_dot_t122 = force_dot_t118 + force_dot_t121;
+        let force_dot_t123 = e_p_1 * force_dot_t122;
+        let force_dot_t124 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t125 = force_dot_t124 + force_dot_t123;
+        let force_dot_t126 = force_dot_t25 + force_dot_t125;
+        let force_dot_t127 = e_v_1 * force_dot_t126;
+        let force_dot_t128 = force_dot_t117 - force_dot_t127;
+        let force_dot_t129 = force_t10 * force_dot_t128;
+        let force_dot_t130 = force_dot_t129 - force_dot_t116;
+        let force_dot_t131 = force_dot_t115 + force_dot_t130;
+        let force_dot_1 = p_star[3][1] - force_dot_t131;
+        let force_dot_0 = p_star[3][0] - force_dot_t95;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t4 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t5 = r_1 * r_star_1;
-        let lyapunov_t6 = lyapunov_t5 - lyapunov_t4;
-        let lyapunov_t7 = 1.0 - lyapunov_t6;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t0 = r_1 * omega;
+        let lyapunov_dot_t1 = r_star_0 * lyapunov_dot_t0;
+        let lyapunov_dot_t2 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t3 = lyapunov_dot_t1 + lyapunov_dot_t2;
+        let lyapunov_dot_t4 = thrust_t0 * omega;
+        let lyapunov_dot_t5 = r_star_1 * lyapunov_dot_t4;
+        let lyapunov_dot_t6 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t7 = lyapunov_dot_t6 - lyapunov_dot_t5;
+        let lyapunov_dot_t8 = lyapunov_dot_t7 - lyapunov_dot_t3;
+        let lyapunov_dot_t9 = params.k * force_dot_t43;
+        let lyapunov_dot_t10 = force_dot_t63 + lyapunov_dot_t9;
+        let lyapunov_dot_t11 = params.k * force_dot_t23;
+        let lyapunov_dot_t12 = force_dot_t99 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = lyapunov_dot_t10 + lyapunov_dot_t12;
+        let lyapunov_dot_t14 = params.w * lyapunov_dot_t8;
+        let lyapunov_dot = lyapunov_dot_t13 - lyapunov_dot_t14;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = 0.5 * sigma_t0;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t4 = params.k * sigma_int;
+        let lyapunov = lyapunov_t4 + lyapunov_t3;
+        let lyapunov_t5 = 0.5 * sigma_t4;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t6 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t6 + lyapunov_t5;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t7 = 1.0 - lyapunov_t2;
         let lyapunov_t8 = params.w * lyapunov_t7;
         let lyapunov_3 = v_pv2 + lyapunov_t8;
-        let force_dot_t22 = u_sigma_t3 * e_v_0;
-        let force_dot_t23 = e_p_0 * e_v_0;
-        let force_dot_t24 = u_sigma_t3 * force_dot_t23;
-        let force_dot_t25 = u_d_sigma_t0 * force_dot_t24;
-        let force_dot_t26 = e_p_0 * force_dot_t25;
-        let force_dot_t27 = force_dot_t22 - force_dot_t26;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t28 = thrust_t0 * thrust;
-        let force_dot_t29 = p_star[2][0] + force_dot_t28;
-        let force_dot_t30 = u_d_omega_t16 * force_dot_t29;
-        let force_dot_t31 = force_dot_t29 + force_dot_t30;
-        let force_dot_t32 = force_dot_t27 - force_dot_t31;
-        let force_dot_t33 = lyapunov_z * force_dot_t32;
-        let lyapunov_dot_t0 = params.k * force_dot_t24;
-        let lyapunov_dot_t1 = force_dot_t33 + lyapunov_dot_t0;
-        let force_dot_t34 = u_sigma_t7 * e_v_1;
-        let force_dot_t35 = e_p_1 * e_v_1;
-        let force_dot_t36 = u_sigma_t7 * force_dot_t35;
-        let force_dot_t37 = u_d_sigma_t3 * force_dot_t36;
-        let force_dot_t38 = e_p_1 * force_dot_t37;
-        let force_dot_t39 = force_dot_t34 - force_dot_t38;
-        let force_dot_t40 = r_1 * thrust;
-        let force_dot_t41 = force_dot_t40 - params.g;
-        let force_dot_t42 = force_dot_t41 - p_star[2][1];
-        let force_dot_t43 = u_d_omega_t33 * force_dot_t42;
-        let force_dot_t44 = force_dot_t42 + force_dot_t43;
-        let force_dot_t45 = force_dot_t39 + force_dot_t44;
-        let force_dot_t46 = lyapunov_z_2 * force_dot_t45;
-        let lyapunov_dot_t2 = params.k * force_dot_t36;
-        let lyapunov_dot_t3 = force_dot_t46 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t47 = sigma_t7 * force_dot_t45;
-        let force_dot_t48 = sigma_t7 * sigma_t7;
-        let force_dot_t49 = sigma_t7 * force_dot_t46;
-        let force_dot_t50 = force_dot_t48 * force_dot_t49;
-        let force_dot_t51 = lyapunov_z_2 * force_dot_t50;
-        let force_dot_t52 = force_dot_t47 - force_dot_t51;
-        let force_dot_t53 = force_t8 * force_dot_t39;
-        let force_dot_t63: f32 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t54 = psi_t9 * psi_t9;
-            let force_dot_t55 = psi_t6 * force_dot_t43;
-            let force_dot_t56 = psi_t6 * psi_t6;
-            let force_dot_t57 = force_dot_t39 + force_dot_t42;
-            let force_dot_t58 = force_dot_t56 * force_dot_t57;
-            let force_dot_t59 = omega_1_excess_2 * force_dot_t58;
-            let force_dot_t60 = force_dot_t55 - force_dot_t59;
-            let force_dot_t61 = force_dot_t54 * force_dot_t60;
-            let force_dot_t62 = -force_dot_t61;
-            force_dot_t62
-        };
-        let force_dot_t64 = params.k * force_dot_t63;
-        let force_dot_t65 = u_sigma_2 * force_dot_t64;
-        let force_dot_t66 = force_dot_t53 + force_dot_t65;
-        let force_dot_t67 = force_t10 * force_dot_t66;
-        let force_dot_t68 = force_t10 * force_t10;
-        let force_dot_t69 = force_dot_t21 * force_dot_t42;
-        let force_dot_t70 = force_dot_t68 * force_dot_t69;
-        let force_dot_t71 = force_t9 * force_dot_t70;
-        let force_dot_t72 = force_dot_t67 - force_dot_t71;
-        let force_dot_t73 = force_dot_t52 + force_dot_t72;
-        let force_dot_t74 = force_t13 * force_dot_t70;
-        let force_dot_t75 = u_d_sigma_t4 * e_v_1;
-        let force_dot_t76 = u_d_sigma_t3 * force_dot_t39;
-        let force_dot_t77 = u_sigma_t7 * force_dot_t37;
-        let force_dot_t78 = u_sigma_2 * force_dot_t77;
-        let force_dot_t79 = -2.0 * force_dot_t78;
-        let force_dot_t80 = force_dot_t76 + force_dot_t79;
-        let force_dot_t81 = e_p_1 * force_dot_t80;
-        let force_dot_t82 = force_dot_t75 + force_dot_t81;
-        let force_dot_t83 = force_dot_t37 + force_dot_t82;
-        let force_dot_t84 = e_v_1 * force_dot_t83;
-        let force_dot_t85 = u_d_sigma_2 * force_dot_t42;
-        let force_dot_t86 = force_dot_t85 - force_dot_t84;
-        let force_dot_t87 = force_t10 * force_dot_t86;
-        let force_dot_t88 = force_dot_t87 - force_dot_t74;
-        let force_dot_t89 = force_dot_t73 + force_dot_t88;
-        let force_dot_1 = p_star[3][1] - force_dot_t89;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t90 = sigma_t4 * force_dot_t32;
-        let force_dot_t91 = sigma_t4 * sigma_t4;
-        let force_dot_t92 = sigma_t4 * force_dot_t33;
-        let force_dot_t93 = force_dot_t91 * force_dot_t92;
-        let force_dot_t94 = lyapunov_z * force_dot_t93;
-        let force_dot_t95 = force_dot_t90 - force_dot_t94;
-        let force_dot_t96 = force_t0 * force_dot_t27;
-        let force_dot_t105: f32 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t97 = psi_t4 * psi_t4;
-            let force_dot_t98 = psi_t1 * force_dot_t30;
-            let force_dot_t99 = psi_t1 * psi_t1;
-            let force_dot_t100 = force_dot_t27 - force_dot_t29;
-            let force_dot_t101 = force_dot_t99 * force_dot_t100;
-            let force_dot_t102 = omega_1_excess * force_dot_t101;
-            let force_dot_t103 = force_dot_t98 + force_dot_t102;
-            let force_dot_t104 = force_dot_t97 * force_dot_t103;
-            force_dot_t104
-        };
-        let force_dot_t106 = params.k * force_dot_t105;
-        let force_dot_t107 = u_sigma * force_dot_t106;
-        let force_dot_t108 = force_dot_t96 + force_dot_t107;
-        let force_dot_t109 = force_t2 * force_dot_t108;
-        let force_dot_t110 = force_t2 * force_t2;
-        let force_dot_t111 = force_dot_t10 * force_dot_t29;
-        let force_dot_t112 = force_dot_t110 * force_dot_t111;
-        let force_dot_t113 = force_t1 * force_dot_t112;
-        let force_dot_t114 = force_dot_t109 + force_dot_t113;
-        let force_dot_t115 = force_dot_t95 + force_dot_t114;
-        let force_dot_t116 = force_t5 * force_dot_t112;
-        let force_dot_t117 = u_d_sigma_t1 * e_v_0;
-        let force_dot_t118 = u_d_sigma_t0 * force_dot_t27;
-        let force_dot_t119 = u_sigma_t3 * force_dot_t25;
-        let force_dot_t120 = u_sigma * force_dot_t119;
-        let force_dot_t121 = -2.0 * force_dot_t120;
-        let force_dot_t122 = force_dot_t118 + force_dot_t121;
-        let force_dot_t123 = e_p_0 * force_dot_t122;
-        let force_dot_t124 = force_dot_t117 + force_dot_t123;
-        let force_dot_t125 = force_dot_t25 + force_dot_t124;
-        let force_dot_t126 = e_v_0 * force_dot_t125;
-        let force_dot_t127 = u_d_sigma * force_dot_t29;
-        let force_dot_t128 = force_dot_t126 + force_dot_t127;
-        let force_dot_t129 = force_t2 * force_dot_t128;
-        let force_dot_t130 = force_dot_t116 - force_dot_t129;
-        let force_dot_t131 = force_dot_t115 + force_dot_t130;
-        let force_dot_0 = p_star[3][0] - force_dot_t131;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t5 = r_1 * omega;
-        let lyapunov_dot_t6 = r_star_0 * lyapunov_dot_t5;
-        let lyapunov_dot_t7 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t8 = lyapunov_dot_t6 + lyapunov_dot_t7;
-        let lyapunov_dot_t9 = thrust_t0 * omega;
-        let lyapunov_dot_t10 = r_star_1 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t12 = lyapunov_dot_t11 - lyapunov_dot_t10;
-        let lyapunov_dot_t13 = lyapunov_dot_t12 - lyapunov_dot_t8;
-        let lyapunov_dot_t14 = params.w * lyapunov_dot_t13;
-        let lyapunov_dot = lyapunov_dot_t4 - lyapunov_dot_t14;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -2609,547 +2609,533 @@ pub mod bounded_c3 {
         state: &State<f64>,
         p_star: &[[f64; 2]; 4],
     ) -> Outputs<f64> {
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22, lyapunov_dot_t38): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
-            let sigma_int_t0 = -0.5178571428571429 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
-                let rise_t0 = -0.5 - e_p_0;
-                let rise_t1 = 1.0 - rise_t0;
-                let rise_t2 = rise_t1 * rise_t1;
-                let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t0 * rise_t0;
-                let rise_t5 = rise_t0 + rise_t4;
-                let rise_t6 = 0.5 + rise_t5;
-                let rise_t7 = rise_t3 * rise_t6;
-                let rise = 1.0 - rise_t7;
-                let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = rise_t6 * u_d_sigma_t0;
-                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
-                let u_d_sigma_t3 = -2.0 * rise_t0;
-                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
-                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t4;
-                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = 0.5 * rise_t4;
-                let rise_int_t3 = rise_int_t1 + rise_int_t2;
-                let rise_int_t4 = rise_t4 * rise_t4;
-                let rise_int_t5 = rise_t0 * rise_int_t4;
-                let rise_int_t6 = -0.5 * rise_int_t5;
-                let rise_int_t7 = rise_int_t3 + rise_int_t6;
-                let rise_int_t8 = rise_t4 * rise_int_t4;
-                let rise_int_t9 = 0.5 * rise_int_t8;
-                let rise_int_t10 = rise_int_t7 + rise_int_t9;
-                let rise_int_t11 = rise_t0 * rise_t4;
-                let rise_int_t12 = rise_int_t4 * rise_int_t11;
-                let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
-                let rise_int = rise_int_t10 + rise_int_t13;
-                let force_dot_t0 = u_d_sigma_t0 * u_d_sigma_t4;
-                let force_dot_t1 = rise_t2 * rise_t6;
-                let force_dot_t2 = 3.0 * force_dot_t1;
-                let force_dot_t3 = force_dot_t0 + force_dot_t2;
-                let force_dot_t4 = 4.0 * force_dot_t3;
-                let force_dot_t5 = 4.0 * force_dot_t0;
-                let force_dot_t6 = 2.0 * rise_t3;
-                let force_dot_t7 = force_dot_t5 + force_dot_t6;
-                let force_dot_t8 = force_dot_t4 + force_dot_t7;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285714285714285 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8, lyapunov_dot_t17)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
-                    let sigma_int_t1 = e_p_0 * e_p_0;
-                    let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let switch_2 = e_p_0 - 0.5;
-                        let rise_t8 = 1.0 - switch_2;
-                        let rise_t9 = rise_t8 * rise_t8;
-                        let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = switch_2 * switch_2;
-                        let rise_t12 = switch_2 + rise_t11;
-                        let rise_t13 = 0.5 + rise_t12;
-                        let rise_t14 = rise_t10 * rise_t13;
-                        let rise_2 = 1.0 - rise_t14;
-                        let u_d_sigma_t7 = rise_t8 * rise_t9;
-                        let u_d_sigma_t8 = rise_t13 * u_d_sigma_t7;
-                        let u_d_sigma_t9 = -4.0 * u_d_sigma_t8;
-                        let u_d_sigma_t10 = 2.0 * switch_2;
-                        let u_d_sigma_t11 = 1.0 + u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t11;
-                        let u_d_sigma_t13 = u_d_sigma_t9 + u_d_sigma_t12;
-                        let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * switch_2;
-                        let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t11;
-                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t11 * rise_t11;
-                        let rise_int_t19 = switch_2 * rise_int_t18;
-                        let rise_int_t20 = -0.5 * rise_int_t19;
-                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t11 * rise_int_t18;
-                        let rise_int_t23 = 0.5 * rise_int_t22;
-                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = switch_2 * rise_t11;
-                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
-                        let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
-                        let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t11;
-                        let force_dot_t10 = rise_t9 * rise_t13;
-                        let force_dot_t11 = -3.0 * force_dot_t10;
-                        let force_dot_t12 = force_dot_t9 + force_dot_t11;
-                        let force_dot_t13 = -4.0 * force_dot_t12;
-                        let force_dot_t14 = -4.0 * force_dot_t9;
-                        let force_dot_t15 = 2.0 * rise_t10;
-                        let force_dot_t16 = force_dot_t14 + force_dot_t15;
-                        let force_dot_t17 = force_dot_t13 + force_dot_t16;
-                        let force_dot_t18 = -force_dot_t17;
-                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18, lyapunov_dot_t34)
-                    } else {
-                        let sigma_int_t3 = e_p_0 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35)
-                };
-                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36)
-            };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37)
-        };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t0 = e_v_0 * e_v_0;
-        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t0 = e_v_1 * e_v_1;
+        let omega_1_excess_t1 = e_v_1 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let omega_1_excess_t3 = 28.0 * e_v_1;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f64, f64, f64) = if e_v_0 < -2.0 {
+        let force_dot_t0 = 24.0 * e_v_1;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
             let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
             let omega_1_excess_t8 = 0.041666666666666664 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_0;
+            let u_d_omega_t1 = 36.0 * e_v_1;
             let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
             let u_d_omega_t3 = 28.0 + u_d_omega_t2;
             let u_d_omega_t4 = 0.041666666666666664 * u_d_omega_t3;
-            let force_dot_t24 = 36.0 + force_dot_t23;
-            let force_dot_t25 = 0.041666666666666664 * force_dot_t24;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666666666666664 * force_dot_t1;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f64, f64, f64) = if e_v_0 < -1.0 {
-                let switch_9 = 1.0 + e_v_0;
-                let omega_1_excess_t9 = switch_9 * switch_9;
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_1 < -1.0 {
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t9 = switch_17 * switch_17;
+                let u_d_omega_t5 = switch_17 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
                 let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_9 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
-                let force_dot_t26 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
+                let force_dot_t3 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_10 = e_v_0 - 1.0;
-                        let omega_1_excess_t12 = switch_10 * switch_10;
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t12 = switch_18 * switch_18;
+                        let u_d_omega_t7 = switch_18 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
                         let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
-                        let force_dot_t27 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t27)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
                         let omega_1_excess_t19 = 0.041666666666666664 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_0;
+                        let u_d_omega_t9 = -36.0 * e_v_1;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666666666666664 * u_d_omega_t11;
-                        let force_dot_t28 = force_dot_t23 - 36.0;
-                        let force_dot_t29 = 0.041666666666666664 * force_dot_t28;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t29)
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666666666666664 * force_dot_t5;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
                     };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t30)
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
                 };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t31)
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
             };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t32)
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_0 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t56, lyapunov_dot_t77): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.5178571428571429 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
-        } else {
-            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t15 = -0.5 - e_p_1;
-                let rise_t16 = 1.0 - rise_t15;
-                let rise_t17 = rise_t16 * rise_t16;
-                let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t15 * rise_t15;
-                let rise_t20 = rise_t15 + rise_t19;
-                let rise_t21 = 0.5 + rise_t20;
-                let rise_t22 = rise_t18 * rise_t21;
-                let rise_3 = 1.0 - rise_t22;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t18 = rise_t16 * rise_t17;
-                let u_d_sigma_t19 = rise_t21 * u_d_sigma_t18;
-                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
-                let u_d_sigma_t21 = -2.0 * rise_t15;
-                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
-                let u_d_sigma_t23 = rise_t18 * u_d_sigma_t22;
-                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t15;
-                let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t19;
-                let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t19 * rise_t19;
-                let rise_int_t33 = rise_t15 * rise_int_t32;
-                let rise_int_t34 = -0.5 * rise_int_t33;
-                let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t19 * rise_int_t32;
-                let rise_int_t37 = 0.5 * rise_int_t36;
-                let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t15 * rise_t19;
-                let rise_int_t40 = rise_int_t32 * rise_int_t39;
-                let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
-                let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t34 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t35 = rise_t17 * rise_t21;
-                let force_dot_t36 = 3.0 * force_dot_t35;
-                let force_dot_t37 = force_dot_t34 + force_dot_t36;
-                let force_dot_t38 = 4.0 * force_dot_t37;
-                let force_dot_t39 = 4.0 * force_dot_t34;
-                let force_dot_t40 = 2.0 * rise_t18;
-                let force_dot_t41 = force_dot_t39 + force_dot_t40;
-                let force_dot_t42 = force_dot_t38 + force_dot_t41;
-                let lyapunov_dot_t39 = -0.5 - rise_t15;
-                let lyapunov_dot_t40 = rise_t15 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t19 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285714285714285 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t42, lyapunov_dot_t56)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
-                    let sigma_int_t8 = e_p_1 * e_p_1;
-                    let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t23 = 1.0 - switch_6;
-                        let rise_t24 = rise_t23 * rise_t23;
-                        let rise_t25 = rise_t24 * rise_t24;
-                        let rise_t26 = switch_6 * switch_6;
-                        let rise_t27 = switch_6 + rise_t26;
-                        let rise_t28 = 0.5 + rise_t27;
-                        let rise_t29 = rise_t25 * rise_t28;
-                        let rise_4 = 1.0 - rise_t29;
-                        let u_d_sigma_t25 = rise_t23 * rise_t24;
-                        let u_d_sigma_t26 = rise_t28 * u_d_sigma_t25;
-                        let u_d_sigma_t27 = -4.0 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = 2.0 * switch_6;
-                        let u_d_sigma_t29 = 1.0 + u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t25 * u_d_sigma_t29;
-                        let u_d_sigma_t31 = u_d_sigma_t27 + u_d_sigma_t30;
-                        let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * switch_6;
-                        let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t26;
-                        let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t26 * rise_t26;
-                        let rise_int_t47 = switch_6 * rise_int_t46;
-                        let rise_int_t48 = -0.5 * rise_int_t47;
-                        let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t26 * rise_int_t46;
-                        let rise_int_t51 = 0.5 * rise_int_t50;
-                        let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = switch_6 * rise_t26;
-                        let rise_int_t54 = rise_int_t46 * rise_int_t53;
-                        let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
-                        let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t43 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t44 = rise_t24 * rise_t28;
-                        let force_dot_t45 = -3.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t43 + force_dot_t45;
-                        let force_dot_t47 = -4.0 * force_dot_t46;
-                        let force_dot_t48 = -4.0 * force_dot_t43;
-                        let force_dot_t49 = 2.0 * rise_t25;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = force_dot_t47 + force_dot_t50;
-                        let force_dot_t52 = -force_dot_t51;
-                        let lyapunov_dot_t57 = switch_6 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_1 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t26 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (rise_4, u_d_sigma_t32, rise_int_4, force_dot_t52, lyapunov_dot_t73)
-                    } else {
-                        let sigma_int_t10 = e_p_1 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74)
-                };
-                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75)
-            };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76)
-        };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t23 = e_v_1 * e_v_1;
-        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t57 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f64, f64, f64) = if e_v_1 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t18 = 36.0 * e_v_0;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t58 = 36.0 + force_dot_t57;
-            let force_dot_t59 = 0.041666666666666664 * force_dot_t58;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t59)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f64, f64, f64) = if e_v_1 < -1.0 {
-                let switch_17 = 1.0 + e_v_1;
-                let omega_1_excess_t32 = switch_17 * switch_17;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0 < -1.0 {
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_9 * switch_9;
+                let u_d_omega_t22 = switch_9 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t60 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t60)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t65): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t64): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_18 = e_v_1 - 1.0;
-                        let omega_1_excess_t35 = switch_18 * switch_18;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_10 * switch_10;
+                        let u_d_omega_t24 = switch_10 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t61 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t61)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t62 = force_dot_t57 - 36.0;
-                        let force_dot_t63 = 0.041666666666666664 * force_dot_t62;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t63)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t64)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t65)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t66)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t44, lyapunov_dot_t38): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5178571428571429 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t43, lyapunov_dot_t37): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = rise_t0 * rise_t0;
+                let rise_int_t0 = rise_t0 * rise_t1;
+                let lyapunov_dot_t0 = rise_t1 * rise_int_t0;
+                let lyapunov_dot_t1 = -4.0 * lyapunov_dot_t0;
+                let rise_int_t1 = rise_t1 * rise_t1;
+                let rise_int_t2 = rise_t0 * rise_int_t1;
+                let lyapunov_dot_t2 = -2.0 * rise_int_t2;
+                let lyapunov_dot_t3 = lyapunov_dot_t2 + lyapunov_dot_t1;
+                let lyapunov_dot_t4 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t5 = -4.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = lyapunov_dot_t5 - rise_int_t1;
+                let lyapunov_dot_t7 = -0.5 * lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -0.5 - rise_t0;
+                let lyapunov_dot_t9 = lyapunov_dot_t8 + lyapunov_dot_t7;
+                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t3;
+                let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+                let lyapunov_dot_t12 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
+                let rise_int_t3 = rise_t1 * rise_int_t1;
+                let lyapunov_dot_t14 = -3.0 * rise_int_t3;
+                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+                let lyapunov_dot_t16 = -0.14285714285714285 * lyapunov_dot_t15;
+                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
+                let rise_t2 = rise_t0 + rise_t1;
+                let rise_t3 = 0.5 + rise_t2;
+                let rise_t4 = 1.0 - rise_t0;
+                let rise_t5 = rise_t4 * rise_t4;
+                let u_d_sigma_t0 = rise_t4 * rise_t5;
+                let u_d_sigma_t1 = rise_t3 * u_d_sigma_t0;
+                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = -2.0 * rise_t0;
+                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
+                let rise_t6 = rise_t5 * rise_t5;
+                let u_d_sigma_t5 = rise_t6 * u_d_sigma_t4;
+                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
+                let rise_int_t4 = 0.5 * rise_t0;
+                let rise_int_t5 = 0.125 + rise_int_t4;
+                let rise_int_t6 = 0.5 * rise_t1;
+                let rise_int_t7 = rise_int_t5 + rise_int_t6;
+                let rise_int_t8 = -0.5 * rise_int_t2;
+                let rise_int_t9 = rise_int_t7 + rise_int_t8;
+                let rise_int_t10 = 0.5 * rise_int_t3;
+                let rise_int_t11 = rise_int_t9 + rise_int_t10;
+                let rise_int_t12 = rise_int_t1 * rise_int_t0;
+                let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
+                let rise_int = rise_int_t11 + rise_int_t13;
+                let force_dot_t22 = u_d_sigma_t0 * u_d_sigma_t4;
+                let force_dot_t23 = rise_t5 * rise_t3;
+                let force_dot_t24 = 3.0 * force_dot_t23;
+                let force_dot_t25 = force_dot_t22 + force_dot_t24;
+                let force_dot_t26 = 4.0 * force_dot_t22;
+                let force_dot_t27 = 2.0 * rise_t6;
+                let force_dot_t28 = force_dot_t26 + force_dot_t27;
+                let force_dot_t29 = 4.0 * force_dot_t25;
+                let force_dot_t30 = force_dot_t29 + force_dot_t28;
+                let rise_t7 = rise_t6 * rise_t3;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t30, lyapunov_dot_t17)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t42, lyapunov_dot_t36): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t41, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = switch_2 * switch_2;
+                        let rise_int_t14 = switch_2 * rise_t8;
+                        let lyapunov_dot_t18 = rise_t8 * rise_int_t14;
+                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+                        let rise_int_t15 = rise_t8 * rise_t8;
+                        let rise_int_t16 = switch_2 * rise_int_t15;
+                        let lyapunov_dot_t20 = 2.0 * rise_int_t16;
+                        let lyapunov_dot_t21 = lyapunov_dot_t20 + lyapunov_dot_t19;
+                        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
+                        let lyapunov_dot_t23 = switch_2 * rise_int_t14;
+                        let lyapunov_dot_t24 = 4.0 * lyapunov_dot_t23;
+                        let lyapunov_dot_t25 = rise_int_t15 + lyapunov_dot_t24;
+                        let lyapunov_dot_t26 = -0.5 * lyapunov_dot_t25;
+                        let lyapunov_dot_t27 = e_p_0 + lyapunov_dot_t26;
+                        let lyapunov_dot_t28 = lyapunov_dot_t27 + lyapunov_dot_t22;
+                        let lyapunov_dot_t29 = rise_int_t14 * rise_int_t14;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let rise_int_t17 = rise_t8 * rise_int_t15;
+                        let lyapunov_dot_t31 = 3.0 * rise_int_t17;
+                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
+                        let rise_int_t18 = 0.5 * switch_2;
+                        let rise_int_t19 = 0.125 + rise_int_t18;
+                        let rise_int_t20 = 0.5 * rise_t8;
+                        let rise_int_t21 = rise_int_t19 + rise_int_t20;
+                        let rise_int_t22 = -0.5 * rise_int_t16;
+                        let rise_int_t23 = rise_int_t21 + rise_int_t22;
+                        let rise_int_t24 = 0.5 * rise_int_t17;
+                        let rise_int_t25 = rise_int_t23 + rise_int_t24;
+                        let rise_int_t26 = rise_int_t15 * rise_int_t14;
+                        let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
+                        let rise_int_2 = rise_int_t25 + rise_int_t27;
+                        let rise_t9 = switch_2 + rise_t8;
+                        let rise_t10 = 0.5 + rise_t9;
+                        let rise_t11 = 1.0 - switch_2;
+                        let rise_t12 = rise_t11 * rise_t11;
+                        let force_dot_t31 = rise_t12 * rise_t10;
+                        let force_dot_t32 = -3.0 * force_dot_t31;
+                        let u_d_sigma_t7 = rise_t11 * rise_t12;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let force_dot_t33 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t34 = force_dot_t33 + force_dot_t32;
+                        let force_dot_t35 = -4.0 * force_dot_t33;
+                        let rise_t13 = rise_t12 * rise_t12;
+                        let force_dot_t36 = 2.0 * rise_t13;
+                        let force_dot_t37 = force_dot_t35 + force_dot_t36;
+                        let force_dot_t38 = -4.0 * force_dot_t34;
+                        let force_dot_t39 = force_dot_t38 + force_dot_t37;
+                        let u_d_sigma_t10 = rise_t10 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t13 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let rise_t14 = rise_t13 * rise_t10;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let force_dot_t40 = -force_dot_t39;
+                        let rise_2 = 1.0 - rise_t14;
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t40, lyapunov_dot_t34)
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.5178571428571429;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t41, lyapunov_dot_t35)
+                };
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t42, lyapunov_dot_t36)
+            };
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t43, lyapunov_dot_t37)
+        };
+        let u_omega = e_v_0 + omega_1_excess_2;
+        let lyapunov_z = u_sigma + u_omega;
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t2 = omega_1_excess_2 * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f64 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t86): (f64, f64) = if lyapunov_z < -1.5 {
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t63): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (sigma_t3, force_dot_t85): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t30 = -0.5 - lyapunov_z;
-                let rise_t31 = 1.0 - rise_t30;
-                let rise_t32 = rise_t31 * rise_t31;
-                let rise_t33 = rise_t32 * rise_t32;
-                let rise_t34 = rise_t30 * rise_t30;
-                let rise_t35 = rise_t30 + rise_t34;
-                let rise_t36 = 0.5 + rise_t35;
-                let rise_t37 = rise_t33 * rise_t36;
-                let rise_5 = 1.0 - rise_t37;
-                let sigma_t0 = -rise_5;
-                let force_dot_t68 = rise_t31 * rise_t32;
-                let force_dot_t69 = rise_t36 * force_dot_t68;
-                let force_dot_t70 = 4.0 * force_dot_t69;
-                let force_dot_t71 = -2.0 * rise_t30;
-                let force_dot_t72 = force_dot_t71 - 1.0;
-                let force_dot_t73 = rise_t33 * force_dot_t72;
-                let force_dot_t74 = force_dot_t70 + force_dot_t73;
-                (sigma_t0, force_dot_t74)
+            let (sigma_t3, force_dot_t62): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = rise_t15 * rise_t15;
+                let rise_t17 = rise_t15 + rise_t16;
+                let rise_t18 = 0.5 + rise_t17;
+                let rise_t19 = 1.0 - rise_t15;
+                let rise_t20 = rise_t19 * rise_t19;
+                let force_dot_t45 = rise_t19 * rise_t20;
+                let force_dot_t46 = rise_t18 * force_dot_t45;
+                let force_dot_t47 = 4.0 * force_dot_t46;
+                let rise_t21 = rise_t20 * rise_t20;
+                let force_dot_t48 = -2.0 * rise_t15;
+                let force_dot_t49 = force_dot_t48 - 1.0;
+                let force_dot_t50 = rise_t21 * force_dot_t49;
+                let force_dot_t51 = force_dot_t47 + force_dot_t50;
+                let rise_t22 = rise_t21 * rise_t18;
+                let rise_3 = 1.0 - rise_t22;
+                let sigma_t0 = -rise_3;
+                (sigma_t0, force_dot_t51)
             } else {
-                let (sigma_t2, force_dot_t84): (f64, f64) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, force_dot_t61): (f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0)
                 } else {
-                    let (sigma_t1, force_dot_t83): (f64, f64) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_dot_t60): (f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_14 = lyapunov_z - 0.5;
-                        let rise_t38 = 1.0 - switch_14;
-                        let rise_t39 = rise_t38 * rise_t38;
-                        let rise_t40 = rise_t39 * rise_t39;
-                        let rise_t41 = switch_14 * switch_14;
-                        let rise_t42 = switch_14 + rise_t41;
-                        let rise_t43 = 0.5 + rise_t42;
-                        let rise_t44 = rise_t40 * rise_t43;
-                        let rise_6 = 1.0 - rise_t44;
-                        let force_dot_t75 = rise_t38 * rise_t39;
-                        let force_dot_t76 = rise_t43 * force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = 2.0 * switch_14;
-                        let force_dot_t79 = 1.0 + force_dot_t78;
-                        let force_dot_t80 = rise_t40 * force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        (rise_6, force_dot_t82)
+                        let rise_t23 = switch_14 * switch_14;
+                        let rise_t24 = switch_14 + rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = 1.0 - switch_14;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let force_dot_t52 = rise_t26 * rise_t27;
+                        let force_dot_t53 = rise_t25 * force_dot_t52;
+                        let force_dot_t54 = -4.0 * force_dot_t53;
+                        let rise_t28 = rise_t27 * rise_t27;
+                        let force_dot_t55 = 2.0 * switch_14;
+                        let force_dot_t56 = 1.0 + force_dot_t55;
+                        let force_dot_t57 = rise_t28 * force_dot_t56;
+                        let force_dot_t58 = force_dot_t54 + force_dot_t57;
+                        let rise_t29 = rise_t28 * rise_t25;
+                        let force_dot_t59 = -force_dot_t58;
+                        let rise_4 = 1.0 - rise_t29;
+                        (rise_4, force_dot_t59)
                     } else {
                         (1.0, 0.0)
                     };
-                    (sigma_t1, force_dot_t83)
+                    (sigma_t1, force_dot_t60)
                 };
-                (sigma_t2, force_dot_t84)
+                (sigma_t2, force_dot_t61)
             };
-            (sigma_t3, force_dot_t85)
+            (sigma_t3, force_dot_t62)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t86, lyapunov_dot_t77): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5178571428571429 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = rise_t30 * rise_t30;
+                let rise_int_t28 = rise_t30 * rise_t31;
+                let lyapunov_dot_t39 = rise_t31 * rise_int_t28;
+                let lyapunov_dot_t40 = -4.0 * lyapunov_dot_t39;
+                let rise_int_t29 = rise_t31 * rise_t31;
+                let rise_int_t30 = rise_t30 * rise_int_t29;
+                let lyapunov_dot_t41 = -2.0 * rise_int_t30;
+                let lyapunov_dot_t42 = lyapunov_dot_t41 + lyapunov_dot_t40;
+                let lyapunov_dot_t43 = rise_t30 * rise_int_t28;
+                let lyapunov_dot_t44 = -4.0 * lyapunov_dot_t43;
+                let lyapunov_dot_t45 = lyapunov_dot_t44 - rise_int_t29;
+                let lyapunov_dot_t46 = -0.5 * lyapunov_dot_t45;
+                let lyapunov_dot_t47 = -0.5 - rise_t30;
+                let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
+                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t42;
+                let lyapunov_dot_t50 = lyapunov_dot_t48 + lyapunov_dot_t49;
+                let lyapunov_dot_t51 = rise_int_t28 * rise_int_t28;
+                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
+                let rise_int_t31 = rise_t31 * rise_int_t29;
+                let lyapunov_dot_t53 = -3.0 * rise_int_t31;
+                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
+                let lyapunov_dot_t55 = -0.14285714285714285 * lyapunov_dot_t54;
+                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
+                let rise_t32 = rise_t30 + rise_t31;
+                let rise_t33 = 0.5 + rise_t32;
+                let rise_t34 = 1.0 - rise_t30;
+                let rise_t35 = rise_t34 * rise_t34;
+                let u_d_sigma_t18 = rise_t34 * rise_t35;
+                let u_d_sigma_t19 = rise_t33 * u_d_sigma_t18;
+                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
+                let u_d_sigma_t21 = -2.0 * rise_t30;
+                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
+                let rise_t36 = rise_t35 * rise_t35;
+                let u_d_sigma_t23 = rise_t36 * u_d_sigma_t22;
+                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
+                let rise_int_t32 = 0.5 * rise_t30;
+                let rise_int_t33 = 0.125 + rise_int_t32;
+                let rise_int_t34 = 0.5 * rise_t31;
+                let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                let rise_int_t36 = -0.5 * rise_int_t30;
+                let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                let rise_int_t38 = 0.5 * rise_int_t31;
+                let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                let rise_int_t40 = rise_int_t29 * rise_int_t28;
+                let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
+                let rise_int_3 = rise_int_t39 + rise_int_t41;
+                let force_dot_t64 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t65 = rise_t35 * rise_t33;
+                let force_dot_t66 = 3.0 * force_dot_t65;
+                let force_dot_t67 = force_dot_t64 + force_dot_t66;
+                let force_dot_t68 = 4.0 * force_dot_t64;
+                let force_dot_t69 = 2.0 * rise_t36;
+                let force_dot_t70 = force_dot_t68 + force_dot_t69;
+                let force_dot_t71 = 4.0 * force_dot_t67;
+                let force_dot_t72 = force_dot_t71 + force_dot_t70;
+                let rise_t37 = rise_t36 * rise_t33;
+                let rise_5 = 1.0 - rise_t37;
+                let u_sigma_t4 = -rise_5;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = switch_6 * switch_6;
+                        let rise_int_t42 = switch_6 * rise_t38;
+                        let lyapunov_dot_t57 = rise_t38 * rise_int_t42;
+                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
+                        let rise_int_t43 = rise_t38 * rise_t38;
+                        let rise_int_t44 = switch_6 * rise_int_t43;
+                        let lyapunov_dot_t59 = 2.0 * rise_int_t44;
+                        let lyapunov_dot_t60 = lyapunov_dot_t59 + lyapunov_dot_t58;
+                        let lyapunov_dot_t61 = 0.5 * lyapunov_dot_t60;
+                        let lyapunov_dot_t62 = switch_6 * rise_int_t42;
+                        let lyapunov_dot_t63 = 4.0 * lyapunov_dot_t62;
+                        let lyapunov_dot_t64 = rise_int_t43 + lyapunov_dot_t63;
+                        let lyapunov_dot_t65 = -0.5 * lyapunov_dot_t64;
+                        let lyapunov_dot_t66 = e_p_1 + lyapunov_dot_t65;
+                        let lyapunov_dot_t67 = lyapunov_dot_t66 + lyapunov_dot_t61;
+                        let lyapunov_dot_t68 = rise_int_t42 * rise_int_t42;
+                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
+                        let rise_int_t45 = rise_t38 * rise_int_t43;
+                        let lyapunov_dot_t70 = 3.0 * rise_int_t45;
+                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
+                        let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
+                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
+                        let rise_int_t46 = 0.5 * switch_6;
+                        let rise_int_t47 = 0.125 + rise_int_t46;
+                        let rise_int_t48 = 0.5 * rise_t38;
+                        let rise_int_t49 = rise_int_t47 + rise_int_t48;
+                        let rise_int_t50 = -0.5 * rise_int_t44;
+                        let rise_int_t51 = rise_int_t49 + rise_int_t50;
+                        let rise_int_t52 = 0.5 * rise_int_t45;
+                        let rise_int_t53 = rise_int_t51 + rise_int_t52;
+                        let rise_int_t54 = rise_int_t43 * rise_int_t42;
+                        let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
+                        let rise_int_4 = rise_int_t53 + rise_int_t55;
+                        let rise_t39 = switch_6 + rise_t38;
+                        let rise_t40 = 0.5 + rise_t39;
+                        let rise_t41 = 1.0 - switch_6;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let force_dot_t73 = rise_t42 * rise_t40;
+                        let force_dot_t74 = -3.0 * force_dot_t73;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let force_dot_t75 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t76 = force_dot_t75 + force_dot_t74;
+                        let force_dot_t77 = -4.0 * force_dot_t75;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let force_dot_t78 = 2.0 * rise_t43;
+                        let force_dot_t79 = force_dot_t77 + force_dot_t78;
+                        let force_dot_t80 = -4.0 * force_dot_t76;
+                        let force_dot_t81 = force_dot_t80 + force_dot_t79;
+                        let u_d_sigma_t28 = rise_t40 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let rise_t44 = rise_t43 * rise_t40;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let force_dot_t82 = -force_dot_t81;
+                        let rise_6 = 1.0 - rise_t44;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t82, lyapunov_dot_t73)
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5178571428571429;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74)
+                };
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75)
+            };
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t7 = omega_1_excess * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f64 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t11 = params.k * psi_2;
-        let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t16;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
         let (sigma_2, force_dot_t105): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t104): (f64, f64) = if lyapunov_z_2 < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z_2;
-                let rise_t46 = 1.0 - rise_t45;
-                let rise_t47 = rise_t46 * rise_t46;
-                let rise_t48 = rise_t47 * rise_t47;
-                let rise_t49 = rise_t45 * rise_t45;
-                let rise_t50 = rise_t45 + rise_t49;
-                let rise_t51 = 0.5 + rise_t50;
-                let rise_t52 = rise_t48 * rise_t51;
-                let rise_7 = 1.0 - rise_t52;
-                let sigma_t4 = -rise_7;
-                let force_dot_t87 = rise_t46 * rise_t47;
-                let force_dot_t88 = rise_t51 * force_dot_t87;
+                let rise_t46 = rise_t45 * rise_t45;
+                let rise_t47 = rise_t45 + rise_t46;
+                let rise_t48 = 0.5 + rise_t47;
+                let rise_t49 = 1.0 - rise_t45;
+                let rise_t50 = rise_t49 * rise_t49;
+                let force_dot_t87 = rise_t49 * rise_t50;
+                let force_dot_t88 = rise_t48 * force_dot_t87;
                 let force_dot_t89 = 4.0 * force_dot_t88;
+                let rise_t51 = rise_t50 * rise_t50;
                 let force_dot_t90 = -2.0 * rise_t45;
                 let force_dot_t91 = force_dot_t90 - 1.0;
-                let force_dot_t92 = rise_t48 * force_dot_t91;
+                let force_dot_t92 = rise_t51 * force_dot_t91;
                 let force_dot_t93 = force_dot_t89 + force_dot_t92;
+                let rise_t52 = rise_t51 * rise_t48;
+                let rise_7 = 1.0 - rise_t52;
+                let sigma_t4 = -rise_7;
                 (sigma_t4, force_dot_t93)
             } else {
                 let (sigma_t6, force_dot_t103): (f64, f64) = if lyapunov_z_2 <= 0.5 {
@@ -3157,22 +3143,22 @@ pub mod bounded_c3 {
                 } else {
                     let (sigma_t5, force_dot_t102): (f64, f64) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
-                        let rise_t53 = 1.0 - switch_22;
-                        let rise_t54 = rise_t53 * rise_t53;
-                        let rise_t55 = rise_t54 * rise_t54;
-                        let rise_t56 = switch_22 * switch_22;
-                        let rise_t57 = switch_22 + rise_t56;
-                        let rise_t58 = 0.5 + rise_t57;
-                        let rise_t59 = rise_t55 * rise_t58;
-                        let rise_8 = 1.0 - rise_t59;
-                        let force_dot_t94 = rise_t53 * rise_t54;
-                        let force_dot_t95 = rise_t58 * force_dot_t94;
+                        let rise_t53 = switch_22 * switch_22;
+                        let rise_t54 = switch_22 + rise_t53;
+                        let rise_t55 = 0.5 + rise_t54;
+                        let rise_t56 = 1.0 - switch_22;
+                        let rise_t57 = rise_t56 * rise_t56;
+                        let force_dot_t94 = rise_t56 * rise_t57;
+                        let force_dot_t95 = rise_t55 * force_dot_t94;
                         let force_dot_t96 = -4.0 * force_dot_t95;
+                        let rise_t58 = rise_t57 * rise_t57;
                         let force_dot_t97 = 2.0 * switch_22;
                         let force_dot_t98 = 1.0 + force_dot_t97;
-                        let force_dot_t99 = rise_t55 * force_dot_t98;
+                        let force_dot_t99 = rise_t58 * force_dot_t98;
                         let force_dot_t100 = force_dot_t96 + force_dot_t99;
+                        let rise_t59 = rise_t58 * rise_t55;
                         let force_dot_t101 = -force_dot_t100;
+                        let rise_8 = 1.0 - rise_t59;
                         (rise_8, force_dot_t101)
                     } else {
                         (1.0, 0.0)
@@ -3183,167 +3169,181 @@ pub mod bounded_c3 {
             };
             (sigma_t7, force_dot_t104)
         };
-        let force_t14 = sigma_2 + force_t13;
-        let force_t15 = force_t14 + force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sin(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cos(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t106 = r_1 * thrust;
+        let force_dot_t107 = force_dot_t106 - params.g;
+        let force_dot_t108 = force_dot_t107 - p_star[2][1];
+        let force_dot_t109 = u_d_omega_t16 * force_dot_t108;
+        let force_dot_t119: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t110 = psi_t6 * psi_t6;
+            let force_dot_t111 = force_t13 + force_dot_t108;
+            let force_dot_t112 = force_dot_t110 * force_dot_t111;
+            let force_dot_t113 = omega_1_excess * force_dot_t112;
+            let force_dot_t114 = psi_t6 * force_dot_t109;
+            let force_dot_t115 = force_dot_t114 - force_dot_t113;
+            let force_dot_t116 = psi_t9 * psi_t9;
+            let force_dot_t117 = force_dot_t116 * force_dot_t115;
+            let force_dot_t118 = -force_dot_t117;
+            force_dot_t118
+        };
+        let force_dot_t120 = thrust_t0 * thrust;
+        let force_dot_t121 = p_star[2][0] + force_dot_t120;
+        let force_dot_t122 = u_d_omega_t33 * force_dot_t121;
+        let force_dot_t131: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t123 = psi_t1 * psi_t1;
+            let force_dot_t124 = force_t5 - force_dot_t121;
+            let force_dot_t125 = force_dot_t123 * force_dot_t124;
+            let force_dot_t126 = omega_1_excess_2 * force_dot_t125;
+            let force_dot_t127 = psi_t1 * force_dot_t122;
+            let force_dot_t128 = force_dot_t127 + force_dot_t126;
+            let force_dot_t129 = psi_t4 * psi_t4;
+            let force_dot_t130 = force_dot_t129 * force_dot_t128;
+            force_dot_t130
+        };
+        let force_dot_t132 = params.k * force_dot_t131;
+        let force_dot_t133 = u_sigma * force_dot_t132;
+        let force_dot_t134 = force_t0 * force_t5;
+        let force_dot_t135 = force_dot_t134 + force_dot_t133;
+        let force_dot_t136 = force_dot_t21 * force_dot_t121;
+        let force_dot_t137 = force_t1 * force_t1;
+        let force_dot_t138 = force_dot_t137 * force_dot_t136;
+        let force_dot_t139 = force_t1 * force_dot_t135;
+        let force_dot_t140 = force_t2 * force_dot_t138;
+        let force_dot_t141 = force_dot_t139 + force_dot_t140;
+        let force_dot_t142 = force_dot_t121 + force_dot_t122;
+        let force_dot_t143 = force_t5 - force_dot_t142;
+        let force_dot_t144 = force_dot_t63 * force_dot_t143;
+        let force_dot_t145 = force_dot_t144 + force_dot_t141;
+        let force_dot_t146 = force_t5 * force_dot_t138;
+        let force_dot_t147 = u_d_sigma * force_dot_t121;
+        let force_dot_t148 = e_v_0 * force_dot_t44;
+        let force_dot_t149 = e_v_0 * force_dot_t148;
+        let force_dot_t150 = force_dot_t149 - force_dot_t147;
+        let force_dot_t151 = force_t1 * force_dot_t150;
+        let force_dot_t152 = force_dot_t146 + force_dot_t151;
+        let force_dot_t153 = force_dot_t145 + force_dot_t152;
+        let force_dot_t154 = params.k * force_dot_t119;
+        let force_dot_t155 = u_sigma_2 * force_dot_t154;
+        let force_dot_t156 = force_t8 * force_t13;
+        let force_dot_t157 = force_dot_t156 + force_dot_t155;
+        let force_dot_t158 = force_dot_t10 * force_dot_t108;
+        let force_dot_t159 = force_t9 * force_t9;
+        let force_dot_t160 = force_dot_t159 * force_dot_t158;
+        let force_dot_t161 = force_t9 * force_dot_t157;
+        let force_dot_t162 = force_t10 * force_dot_t160;
+        let force_dot_t163 = force_dot_t161 - force_dot_t162;
+        let force_dot_t164 = force_dot_t108 + force_dot_t109;
+        let force_dot_t165 = force_t13 + force_dot_t164;
+        let force_dot_t166 = force_dot_t105 * force_dot_t165;
+        let force_dot_t167 = force_dot_t166 + force_dot_t163;
+        let force_dot_t168 = force_t13 * force_dot_t160;
+        let force_dot_t169 = u_d_sigma_2 * force_dot_t108;
+        let force_dot_t170 = e_v_1 * force_dot_t86;
+        let force_dot_t171 = e_v_1 * force_dot_t170;
+        let force_dot_t172 = force_dot_t171 + force_dot_t169;
+        let force_dot_t173 = force_t9 * force_dot_t172;
+        let force_dot_t174 = force_dot_t173 - force_dot_t168;
+        let force_dot_t175 = force_dot_t167 + force_dot_t174;
+        let force_dot_1 = p_star[3][1] - force_dot_t175;
+        let force_dot_0 = p_star[3][0] - force_dot_t153;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t78 = r_1 * omega;
+        let lyapunov_dot_t79 = r_star_0 * lyapunov_dot_t78;
+        let lyapunov_dot_t80 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t81 = lyapunov_dot_t79 + lyapunov_dot_t80;
+        let lyapunov_dot_t82 = thrust_t0 * omega;
+        let lyapunov_dot_t83 = r_star_1 * lyapunov_dot_t82;
+        let lyapunov_dot_t84 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t85 = lyapunov_dot_t84 - lyapunov_dot_t83;
+        let lyapunov_dot_t86 = lyapunov_dot_t85 - lyapunov_dot_t81;
+        let lyapunov_dot_t87 = lyapunov_z * force_dot_t143;
+        let lyapunov_dot_t88 = e_v_0 * lyapunov_dot_t38;
+        let lyapunov_dot_t89 = params.k * lyapunov_dot_t88;
+        let lyapunov_dot_t90 = lyapunov_dot_t89 + lyapunov_dot_t87;
+        let lyapunov_dot_t91 = lyapunov_z_2 * force_dot_t165;
+        let lyapunov_dot_t92 = e_v_1 * lyapunov_dot_t77;
+        let lyapunov_dot_t93 = params.k * lyapunov_dot_t92;
+        let lyapunov_dot_t94 = lyapunov_dot_t93 + lyapunov_dot_t91;
+        let lyapunov_dot_t95 = lyapunov_dot_t90 + lyapunov_dot_t94;
+        let lyapunov_dot_t96 = params.w * lyapunov_dot_t86;
+        let lyapunov_dot = lyapunov_dot_t95 - lyapunov_dot_t96;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = lyapunov_z * lyapunov_z;
+        let lyapunov_t4 = 0.5 * lyapunov_t3;
+        let lyapunov_t5 = params.k * sigma_int;
+        let lyapunov = lyapunov_t5 + lyapunov_t4;
+        let lyapunov_t6 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 1.0 - lyapunov_t2;
         let lyapunov_t10 = params.w * lyapunov_t9;
         let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t78 = e_v_0 * lyapunov_dot_t38;
-        let lyapunov_dot_t79 = params.k * lyapunov_dot_t78;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t106 = thrust_t0 * thrust;
-        let force_dot_t107 = p_star[2][0] + force_dot_t106;
-        let force_dot_t108 = u_d_omega_t16 * force_dot_t107;
-        let force_dot_t109 = force_dot_t107 + force_dot_t108;
-        let force_dot_t110 = force_t1 - force_dot_t109;
-        let lyapunov_dot_t80 = lyapunov_z * force_dot_t110;
-        let lyapunov_dot_t81 = lyapunov_dot_t79 + lyapunov_dot_t80;
-        let lyapunov_dot_t82 = e_v_1 * lyapunov_dot_t77;
-        let lyapunov_dot_t83 = params.k * lyapunov_dot_t82;
-        let force_dot_t111 = r_1 * thrust;
-        let force_dot_t112 = force_dot_t111 - params.g;
-        let force_dot_t113 = force_dot_t112 - p_star[2][1];
-        let force_dot_t114 = u_d_omega_t33 * force_dot_t113;
-        let force_dot_t115 = force_dot_t113 + force_dot_t114;
-        let force_dot_t116 = force_t9 + force_dot_t115;
-        let lyapunov_dot_t84 = lyapunov_z_2 * force_dot_t116;
-        let lyapunov_dot_t85 = lyapunov_dot_t83 + lyapunov_dot_t84;
-        let lyapunov_dot_t86 = lyapunov_dot_t81 + lyapunov_dot_t85;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t117 = force_dot_t105 * force_dot_t116;
-        let force_dot_t118 = force_t11 * force_t9;
-        let force_dot_t128: f64 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t119 = psi_t9 * psi_t9;
-            let force_dot_t120 = psi_t6 * force_dot_t114;
-            let force_dot_t121 = psi_t6 * psi_t6;
-            let force_dot_t122 = force_t9 + force_dot_t113;
-            let force_dot_t123 = force_dot_t121 * force_dot_t122;
-            let force_dot_t124 = omega_1_excess_2 * force_dot_t123;
-            let force_dot_t125 = force_dot_t120 - force_dot_t124;
-            let force_dot_t126 = force_dot_t119 * force_dot_t125;
-            let force_dot_t127 = -force_dot_t126;
-            force_dot_t127
-        };
-        let force_dot_t129 = params.k * force_dot_t128;
-        let force_dot_t130 = u_sigma_2 * force_dot_t129;
-        let force_dot_t131 = force_dot_t118 + force_dot_t130;
-        let force_dot_t132 = force_t8 * force_dot_t131;
-        let force_dot_t133 = force_t8 * force_t8;
-        let force_dot_t134 = force_dot_t67 * force_dot_t113;
-        let force_dot_t135 = force_dot_t133 * force_dot_t134;
-        let force_dot_t136 = force_t12 * force_dot_t135;
-        let force_dot_t137 = force_dot_t132 - force_dot_t136;
-        let force_dot_t138 = force_dot_t117 + force_dot_t137;
-        let force_dot_t139 = force_t9 * force_dot_t135;
-        let force_dot_t140 = e_v_1 * force_dot_t56;
-        let force_dot_t141 = e_v_1 * force_dot_t140;
-        let force_dot_t142 = u_d_sigma_2 * force_dot_t113;
-        let force_dot_t143 = force_dot_t141 + force_dot_t142;
-        let force_dot_t144 = force_t8 * force_dot_t143;
-        let force_dot_t145 = force_dot_t144 - force_dot_t139;
-        let force_dot_t146 = force_dot_t138 + force_dot_t145;
-        let force_dot_1 = p_star[3][1] - force_dot_t146;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t147 = force_dot_t86 * force_dot_t110;
-        let force_dot_t148 = force_t3 * force_t1;
-        let force_dot_t157: f64 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t149 = psi_t4 * psi_t4;
-            let force_dot_t150 = psi_t1 * force_dot_t108;
-            let force_dot_t151 = psi_t1 * psi_t1;
-            let force_dot_t152 = force_t1 - force_dot_t107;
-            let force_dot_t153 = force_dot_t151 * force_dot_t152;
-            let force_dot_t154 = omega_1_excess * force_dot_t153;
-            let force_dot_t155 = force_dot_t150 + force_dot_t154;
-            let force_dot_t156 = force_dot_t149 * force_dot_t155;
-            force_dot_t156
-        };
-        let force_dot_t158 = params.k * force_dot_t157;
-        let force_dot_t159 = u_sigma * force_dot_t158;
-        let force_dot_t160 = force_dot_t148 + force_dot_t159;
-        let force_dot_t161 = force_t0 * force_dot_t160;
-        let force_dot_t162 = force_t0 * force_t0;
-        let force_dot_t163 = force_dot_t33 * force_dot_t107;
-        let force_dot_t164 = force_dot_t162 * force_dot_t163;
-        let force_dot_t165 = force_t4 * force_dot_t164;
-        let force_dot_t166 = force_dot_t161 + force_dot_t165;
-        let force_dot_t167 = force_dot_t147 + force_dot_t166;
-        let force_dot_t168 = force_t1 * force_dot_t164;
-        let force_dot_t169 = e_v_0 * force_dot_t22;
-        let force_dot_t170 = e_v_0 * force_dot_t169;
-        let force_dot_t171 = u_d_sigma * force_dot_t107;
-        let force_dot_t172 = force_dot_t170 - force_dot_t171;
-        let force_dot_t173 = force_t0 * force_dot_t172;
-        let force_dot_t174 = force_dot_t168 + force_dot_t173;
-        let force_dot_t175 = force_dot_t167 + force_dot_t174;
-        let force_dot_0 = p_star[3][0] - force_dot_t175;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t87 = r_1 * omega;
-        let lyapunov_dot_t88 = r_star_0 * lyapunov_dot_t87;
-        let lyapunov_dot_t89 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t90 = lyapunov_dot_t88 + lyapunov_dot_t89;
-        let lyapunov_dot_t91 = thrust_t0 * omega;
-        let lyapunov_dot_t92 = r_star_1 * lyapunov_dot_t91;
-        let lyapunov_dot_t93 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t94 = lyapunov_dot_t93 - lyapunov_dot_t92;
-        let lyapunov_dot_t95 = lyapunov_dot_t94 - lyapunov_dot_t90;
-        let lyapunov_dot_t96 = params.w * lyapunov_dot_t95;
-        let lyapunov_dot = lyapunov_dot_t86 - lyapunov_dot_t96;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -3364,547 +3364,533 @@ pub mod bounded_c3 {
         state: &State<f32>,
         p_star: &[[f32; 2]; 4],
     ) -> Outputs<f32> {
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t22, lyapunov_dot_t38): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
-            let sigma_int_t0 = -0.51785713 - e_p_0;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
-                let rise_t0 = -0.5 - e_p_0;
-                let rise_t1 = 1.0 - rise_t0;
-                let rise_t2 = rise_t1 * rise_t1;
-                let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t0 * rise_t0;
-                let rise_t5 = rise_t0 + rise_t4;
-                let rise_t6 = 0.5 + rise_t5;
-                let rise_t7 = rise_t3 * rise_t6;
-                let rise = 1.0 - rise_t7;
-                let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = rise_t6 * u_d_sigma_t0;
-                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
-                let u_d_sigma_t3 = -2.0 * rise_t0;
-                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
-                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t4;
-                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = 0.5 * rise_t4;
-                let rise_int_t3 = rise_int_t1 + rise_int_t2;
-                let rise_int_t4 = rise_t4 * rise_t4;
-                let rise_int_t5 = rise_t0 * rise_int_t4;
-                let rise_int_t6 = -0.5 * rise_int_t5;
-                let rise_int_t7 = rise_int_t3 + rise_int_t6;
-                let rise_int_t8 = rise_t4 * rise_int_t4;
-                let rise_int_t9 = 0.5 * rise_int_t8;
-                let rise_int_t10 = rise_int_t7 + rise_int_t9;
-                let rise_int_t11 = rise_t0 * rise_t4;
-                let rise_int_t12 = rise_int_t4 * rise_int_t11;
-                let rise_int_t13 = -0.14285715 * rise_int_t12;
-                let rise_int = rise_int_t10 + rise_int_t13;
-                let force_dot_t0 = u_d_sigma_t0 * u_d_sigma_t4;
-                let force_dot_t1 = rise_t2 * rise_t6;
-                let force_dot_t2 = 3.0 * force_dot_t1;
-                let force_dot_t3 = force_dot_t0 + force_dot_t2;
-                let force_dot_t4 = 4.0 * force_dot_t3;
-                let force_dot_t5 = 4.0 * force_dot_t0;
-                let force_dot_t6 = 2.0 * rise_t3;
-                let force_dot_t7 = force_dot_t5 + force_dot_t6;
-                let force_dot_t8 = force_dot_t4 + force_dot_t7;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285715 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t8, lyapunov_dot_t17)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
-                    let sigma_int_t1 = e_p_0 * e_p_0;
-                    let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let switch_2 = e_p_0 - 0.5;
-                        let rise_t8 = 1.0 - switch_2;
-                        let rise_t9 = rise_t8 * rise_t8;
-                        let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = switch_2 * switch_2;
-                        let rise_t12 = switch_2 + rise_t11;
-                        let rise_t13 = 0.5 + rise_t12;
-                        let rise_t14 = rise_t10 * rise_t13;
-                        let rise_2 = 1.0 - rise_t14;
-                        let u_d_sigma_t7 = rise_t8 * rise_t9;
-                        let u_d_sigma_t8 = rise_t13 * u_d_sigma_t7;
-                        let u_d_sigma_t9 = -4.0 * u_d_sigma_t8;
-                        let u_d_sigma_t10 = 2.0 * switch_2;
-                        let u_d_sigma_t11 = 1.0 + u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t11;
-                        let u_d_sigma_t13 = u_d_sigma_t9 + u_d_sigma_t12;
-                        let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * switch_2;
-                        let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t11;
-                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t11 * rise_t11;
-                        let rise_int_t19 = switch_2 * rise_int_t18;
-                        let rise_int_t20 = -0.5 * rise_int_t19;
-                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t11 * rise_int_t18;
-                        let rise_int_t23 = 0.5 * rise_int_t22;
-                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = switch_2 * rise_t11;
-                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
-                        let rise_int_t27 = -0.14285715 * rise_int_t26;
-                        let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let force_dot_t9 = u_d_sigma_t7 * u_d_sigma_t11;
-                        let force_dot_t10 = rise_t9 * rise_t13;
-                        let force_dot_t11 = -3.0 * force_dot_t10;
-                        let force_dot_t12 = force_dot_t9 + force_dot_t11;
-                        let force_dot_t13 = -4.0 * force_dot_t12;
-                        let force_dot_t14 = -4.0 * force_dot_t9;
-                        let force_dot_t15 = 2.0 * rise_t10;
-                        let force_dot_t16 = force_dot_t14 + force_dot_t15;
-                        let force_dot_t17 = force_dot_t13 + force_dot_t16;
-                        let force_dot_t18 = -force_dot_t17;
-                        let lyapunov_dot_t18 = switch_2 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_0 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t18, lyapunov_dot_t34)
-                    } else {
-                        let sigma_int_t3 = e_p_0 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t19, lyapunov_dot_t35)
-                };
-                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t20, lyapunov_dot_t36)
-            };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t21, lyapunov_dot_t37)
-        };
-        let lyapunov_t0 = params.k * sigma_int;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t0 = e_v_0 * e_v_0;
-        let omega_1_excess_t1 = e_v_0 * omega_1_excess_t0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t0 = e_v_1 * e_v_1;
+        let omega_1_excess_t1 = e_v_1 * omega_1_excess_t0;
         let omega_1_excess_t2 = 4.0 * omega_1_excess_t1;
-        let omega_1_excess_t3 = 28.0 * e_v_0;
+        let omega_1_excess_t3 = 28.0 * e_v_1;
         let u_d_omega_t0 = 12.0 * omega_1_excess_t0;
-        let force_dot_t23 = 24.0 * e_v_0;
-        let (omega_1_excess, u_d_omega_t16, force_dot_t33): (f32, f32, f32) = if e_v_0 < -2.0 {
+        let force_dot_t0 = 24.0 * e_v_1;
+        let (omega_1_excess, u_d_omega_t16, force_dot_t10): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t4 = 18.0 * omega_1_excess_t0;
             let omega_1_excess_t5 = omega_1_excess_t2 + omega_1_excess_t4;
             let omega_1_excess_t6 = omega_1_excess_t5 + omega_1_excess_t3;
             let omega_1_excess_t7 = 15.0 + omega_1_excess_t6;
             let omega_1_excess_t8 = 0.041666668 * omega_1_excess_t7;
-            let u_d_omega_t1 = 36.0 * e_v_0;
+            let u_d_omega_t1 = 36.0 * e_v_1;
             let u_d_omega_t2 = u_d_omega_t0 + u_d_omega_t1;
             let u_d_omega_t3 = 28.0 + u_d_omega_t2;
             let u_d_omega_t4 = 0.041666668 * u_d_omega_t3;
-            let force_dot_t24 = 36.0 + force_dot_t23;
-            let force_dot_t25 = 0.041666668 * force_dot_t24;
-            (omega_1_excess_t8, u_d_omega_t4, force_dot_t25)
+            let force_dot_t1 = 36.0 + force_dot_t0;
+            let force_dot_t2 = 0.041666668 * force_dot_t1;
+            (omega_1_excess_t8, u_d_omega_t4, force_dot_t2)
         } else {
-            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t32): (f32, f32, f32) = if e_v_0 < -1.0 {
-                let switch_9 = 1.0 + e_v_0;
-                let omega_1_excess_t9 = switch_9 * switch_9;
+            let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_1 < -1.0 {
+                let switch_17 = 1.0 + e_v_1;
+                let omega_1_excess_t9 = switch_17 * switch_17;
+                let u_d_omega_t5 = switch_17 * omega_1_excess_t9;
+                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
                 let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
                 let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
-                let u_d_omega_t5 = switch_9 * omega_1_excess_t9;
-                let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
-                let force_dot_t26 = -0.5 * omega_1_excess_t9;
-                (omega_1_excess_t11, u_d_omega_t6, force_dot_t26)
+                let force_dot_t3 = -0.5 * omega_1_excess_t9;
+                (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
-                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t31): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t21, u_d_omega_t14, force_dot_t8): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t30): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_10 = e_v_0 - 1.0;
-                        let omega_1_excess_t12 = switch_10 * switch_10;
+                    let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_18 = e_v_1 - 1.0;
+                        let omega_1_excess_t12 = switch_18 * switch_18;
+                        let u_d_omega_t7 = switch_18 * omega_1_excess_t12;
+                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
                         let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
                         let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
-                        let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
-                        let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
-                        let force_dot_t27 = 0.5 * omega_1_excess_t12;
-                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t27)
+                        let force_dot_t4 = 0.5 * omega_1_excess_t12;
+                        (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
                         let omega_1_excess_t15 = -18.0 * omega_1_excess_t0;
                         let omega_1_excess_t16 = omega_1_excess_t2 + omega_1_excess_t15;
                         let omega_1_excess_t17 = omega_1_excess_t3 + omega_1_excess_t16;
                         let omega_1_excess_t18 = omega_1_excess_t17 - 15.0;
                         let omega_1_excess_t19 = 0.041666668 * omega_1_excess_t18;
-                        let u_d_omega_t9 = -36.0 * e_v_0;
+                        let u_d_omega_t9 = -36.0 * e_v_1;
                         let u_d_omega_t10 = u_d_omega_t0 + u_d_omega_t9;
                         let u_d_omega_t11 = 28.0 + u_d_omega_t10;
                         let u_d_omega_t12 = 0.041666668 * u_d_omega_t11;
-                        let force_dot_t28 = force_dot_t23 - 36.0;
-                        let force_dot_t29 = 0.041666668 * force_dot_t28;
-                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t29)
+                        let force_dot_t5 = force_dot_t0 - 36.0;
+                        let force_dot_t6 = 0.041666668 * force_dot_t5;
+                        (omega_1_excess_t19, u_d_omega_t12, force_dot_t6)
                     };
-                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t30)
+                    (omega_1_excess_t20, u_d_omega_t13, force_dot_t7)
                 };
-                (omega_1_excess_t21, u_d_omega_t14, force_dot_t31)
+                (omega_1_excess_t21, u_d_omega_t14, force_dot_t8)
             };
-            (omega_1_excess_t22, u_d_omega_t15, force_dot_t32)
+            (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_0 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t56, lyapunov_dot_t77): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.51785713 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
-        } else {
-            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t15 = -0.5 - e_p_1;
-                let rise_t16 = 1.0 - rise_t15;
-                let rise_t17 = rise_t16 * rise_t16;
-                let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t15 * rise_t15;
-                let rise_t20 = rise_t15 + rise_t19;
-                let rise_t21 = 0.5 + rise_t20;
-                let rise_t22 = rise_t18 * rise_t21;
-                let rise_3 = 1.0 - rise_t22;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t18 = rise_t16 * rise_t17;
-                let u_d_sigma_t19 = rise_t21 * u_d_sigma_t18;
-                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
-                let u_d_sigma_t21 = -2.0 * rise_t15;
-                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
-                let u_d_sigma_t23 = rise_t18 * u_d_sigma_t22;
-                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t15;
-                let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t19;
-                let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t19 * rise_t19;
-                let rise_int_t33 = rise_t15 * rise_int_t32;
-                let rise_int_t34 = -0.5 * rise_int_t33;
-                let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t19 * rise_int_t32;
-                let rise_int_t37 = 0.5 * rise_int_t36;
-                let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t15 * rise_t19;
-                let rise_int_t40 = rise_int_t32 * rise_int_t39;
-                let rise_int_t41 = -0.14285715 * rise_int_t40;
-                let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t34 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t35 = rise_t17 * rise_t21;
-                let force_dot_t36 = 3.0 * force_dot_t35;
-                let force_dot_t37 = force_dot_t34 + force_dot_t36;
-                let force_dot_t38 = 4.0 * force_dot_t37;
-                let force_dot_t39 = 4.0 * force_dot_t34;
-                let force_dot_t40 = 2.0 * rise_t18;
-                let force_dot_t41 = force_dot_t39 + force_dot_t40;
-                let force_dot_t42 = force_dot_t38 + force_dot_t41;
-                let lyapunov_dot_t39 = -0.5 - rise_t15;
-                let lyapunov_dot_t40 = rise_t15 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t19 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285715 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t42, lyapunov_dot_t56)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
-                    let sigma_int_t8 = e_p_1 * e_p_1;
-                    let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t23 = 1.0 - switch_6;
-                        let rise_t24 = rise_t23 * rise_t23;
-                        let rise_t25 = rise_t24 * rise_t24;
-                        let rise_t26 = switch_6 * switch_6;
-                        let rise_t27 = switch_6 + rise_t26;
-                        let rise_t28 = 0.5 + rise_t27;
-                        let rise_t29 = rise_t25 * rise_t28;
-                        let rise_4 = 1.0 - rise_t29;
-                        let u_d_sigma_t25 = rise_t23 * rise_t24;
-                        let u_d_sigma_t26 = rise_t28 * u_d_sigma_t25;
-                        let u_d_sigma_t27 = -4.0 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = 2.0 * switch_6;
-                        let u_d_sigma_t29 = 1.0 + u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t25 * u_d_sigma_t29;
-                        let u_d_sigma_t31 = u_d_sigma_t27 + u_d_sigma_t30;
-                        let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * switch_6;
-                        let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t26;
-                        let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t26 * rise_t26;
-                        let rise_int_t47 = switch_6 * rise_int_t46;
-                        let rise_int_t48 = -0.5 * rise_int_t47;
-                        let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t26 * rise_int_t46;
-                        let rise_int_t51 = 0.5 * rise_int_t50;
-                        let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = switch_6 * rise_t26;
-                        let rise_int_t54 = rise_int_t46 * rise_int_t53;
-                        let rise_int_t55 = -0.14285715 * rise_int_t54;
-                        let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t43 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t44 = rise_t24 * rise_t28;
-                        let force_dot_t45 = -3.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t43 + force_dot_t45;
-                        let force_dot_t47 = -4.0 * force_dot_t46;
-                        let force_dot_t48 = -4.0 * force_dot_t43;
-                        let force_dot_t49 = 2.0 * rise_t25;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = force_dot_t47 + force_dot_t50;
-                        let force_dot_t52 = -force_dot_t51;
-                        let lyapunov_dot_t57 = switch_6 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_1 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t26 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (rise_4, u_d_sigma_t32, rise_int_4, force_dot_t52, lyapunov_dot_t73)
-                    } else {
-                        let sigma_int_t10 = e_p_1 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t53, lyapunov_dot_t74)
-                };
-                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t54, lyapunov_dot_t75)
-            };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t55, lyapunov_dot_t76)
-        };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t23 = e_v_1 * e_v_1;
-        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t23 = e_v_0 * e_v_0;
+        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_1;
+        let omega_1_excess_t26 = 28.0 * e_v_0;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t57 = 24.0 * e_v_1;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t67): (f32, f32, f32) = if e_v_1 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_0;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_1;
+            let u_d_omega_t18 = 36.0 * e_v_0;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t58 = 36.0 + force_dot_t57;
-            let force_dot_t59 = 0.041666668 * force_dot_t58;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t59)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666668 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t66): (f32, f32, f32) = if e_v_1 < -1.0 {
-                let switch_17 = 1.0 + e_v_1;
-                let omega_1_excess_t32 = switch_17 * switch_17;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0 < -1.0 {
+                let switch_9 = 1.0 + e_v_0;
+                let omega_1_excess_t32 = switch_9 * switch_9;
+                let u_d_omega_t22 = switch_9 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_17 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t60 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t60)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t65): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t64): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_18 = e_v_1 - 1.0;
-                        let omega_1_excess_t35 = switch_18 * switch_18;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_10 = e_v_0 - 1.0;
+                        let omega_1_excess_t35 = switch_10 * switch_10;
+                        let u_d_omega_t24 = switch_10 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_18 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t61 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t61)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_1;
+                        let u_d_omega_t26 = -36.0 * e_v_0;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t62 = force_dot_t57 - 36.0;
-                        let force_dot_t63 = 0.041666668 * force_dot_t62;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t63)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666668 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t64)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t65)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t66)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_1 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t44, lyapunov_dot_t38): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.51785713 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t43, lyapunov_dot_t37): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = rise_t0 * rise_t0;
+                let rise_int_t0 = rise_t0 * rise_t1;
+                let lyapunov_dot_t0 = rise_t1 * rise_int_t0;
+                let lyapunov_dot_t1 = -4.0 * lyapunov_dot_t0;
+                let rise_int_t1 = rise_t1 * rise_t1;
+                let rise_int_t2 = rise_t0 * rise_int_t1;
+                let lyapunov_dot_t2 = -2.0 * rise_int_t2;
+                let lyapunov_dot_t3 = lyapunov_dot_t2 + lyapunov_dot_t1;
+                let lyapunov_dot_t4 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t5 = -4.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = lyapunov_dot_t5 - rise_int_t1;
+                let lyapunov_dot_t7 = -0.5 * lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -0.5 - rise_t0;
+                let lyapunov_dot_t9 = lyapunov_dot_t8 + lyapunov_dot_t7;
+                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t3;
+                let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+                let lyapunov_dot_t12 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
+                let rise_int_t3 = rise_t1 * rise_int_t1;
+                let lyapunov_dot_t14 = -3.0 * rise_int_t3;
+                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+                let lyapunov_dot_t16 = -0.14285715 * lyapunov_dot_t15;
+                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
+                let rise_t2 = rise_t0 + rise_t1;
+                let rise_t3 = 0.5 + rise_t2;
+                let rise_t4 = 1.0 - rise_t0;
+                let rise_t5 = rise_t4 * rise_t4;
+                let u_d_sigma_t0 = rise_t4 * rise_t5;
+                let u_d_sigma_t1 = rise_t3 * u_d_sigma_t0;
+                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = -2.0 * rise_t0;
+                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
+                let rise_t6 = rise_t5 * rise_t5;
+                let u_d_sigma_t5 = rise_t6 * u_d_sigma_t4;
+                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
+                let rise_int_t4 = 0.5 * rise_t0;
+                let rise_int_t5 = 0.125 + rise_int_t4;
+                let rise_int_t6 = 0.5 * rise_t1;
+                let rise_int_t7 = rise_int_t5 + rise_int_t6;
+                let rise_int_t8 = -0.5 * rise_int_t2;
+                let rise_int_t9 = rise_int_t7 + rise_int_t8;
+                let rise_int_t10 = 0.5 * rise_int_t3;
+                let rise_int_t11 = rise_int_t9 + rise_int_t10;
+                let rise_int_t12 = rise_int_t1 * rise_int_t0;
+                let rise_int_t13 = -0.14285715 * rise_int_t12;
+                let rise_int = rise_int_t11 + rise_int_t13;
+                let force_dot_t22 = u_d_sigma_t0 * u_d_sigma_t4;
+                let force_dot_t23 = rise_t5 * rise_t3;
+                let force_dot_t24 = 3.0 * force_dot_t23;
+                let force_dot_t25 = force_dot_t22 + force_dot_t24;
+                let force_dot_t26 = 4.0 * force_dot_t22;
+                let force_dot_t27 = 2.0 * rise_t6;
+                let force_dot_t28 = force_dot_t26 + force_dot_t27;
+                let force_dot_t29 = 4.0 * force_dot_t25;
+                let force_dot_t30 = force_dot_t29 + force_dot_t28;
+                let rise_t7 = rise_t6 * rise_t3;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t30, lyapunov_dot_t17)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t42, lyapunov_dot_t36): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t41, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = switch_2 * switch_2;
+                        let rise_int_t14 = switch_2 * rise_t8;
+                        let lyapunov_dot_t18 = rise_t8 * rise_int_t14;
+                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+                        let rise_int_t15 = rise_t8 * rise_t8;
+                        let rise_int_t16 = switch_2 * rise_int_t15;
+                        let lyapunov_dot_t20 = 2.0 * rise_int_t16;
+                        let lyapunov_dot_t21 = lyapunov_dot_t20 + lyapunov_dot_t19;
+                        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
+                        let lyapunov_dot_t23 = switch_2 * rise_int_t14;
+                        let lyapunov_dot_t24 = 4.0 * lyapunov_dot_t23;
+                        let lyapunov_dot_t25 = rise_int_t15 + lyapunov_dot_t24;
+                        let lyapunov_dot_t26 = -0.5 * lyapunov_dot_t25;
+                        let lyapunov_dot_t27 = e_p_0 + lyapunov_dot_t26;
+                        let lyapunov_dot_t28 = lyapunov_dot_t27 + lyapunov_dot_t22;
+                        let lyapunov_dot_t29 = rise_int_t14 * rise_int_t14;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let rise_int_t17 = rise_t8 * rise_int_t15;
+                        let lyapunov_dot_t31 = 3.0 * rise_int_t17;
+                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
+                        let rise_int_t18 = 0.5 * switch_2;
+                        let rise_int_t19 = 0.125 + rise_int_t18;
+                        let rise_int_t20 = 0.5 * rise_t8;
+                        let rise_int_t21 = rise_int_t19 + rise_int_t20;
+                        let rise_int_t22 = -0.5 * rise_int_t16;
+                        let rise_int_t23 = rise_int_t21 + rise_int_t22;
+                        let rise_int_t24 = 0.5 * rise_int_t17;
+                        let rise_int_t25 = rise_int_t23 + rise_int_t24;
+                        let rise_int_t26 = rise_int_t15 * rise_int_t14;
+                        let rise_int_t27 = -0.14285715 * rise_int_t26;
+                        let rise_int_2 = rise_int_t25 + rise_int_t27;
+                        let rise_t9 = switch_2 + rise_t8;
+                        let rise_t10 = 0.5 + rise_t9;
+                        let rise_t11 = 1.0 - switch_2;
+                        let rise_t12 = rise_t11 * rise_t11;
+                        let force_dot_t31 = rise_t12 * rise_t10;
+                        let force_dot_t32 = -3.0 * force_dot_t31;
+                        let u_d_sigma_t7 = rise_t11 * rise_t12;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let force_dot_t33 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t34 = force_dot_t33 + force_dot_t32;
+                        let force_dot_t35 = -4.0 * force_dot_t33;
+                        let rise_t13 = rise_t12 * rise_t12;
+                        let force_dot_t36 = 2.0 * rise_t13;
+                        let force_dot_t37 = force_dot_t35 + force_dot_t36;
+                        let force_dot_t38 = -4.0 * force_dot_t34;
+                        let force_dot_t39 = force_dot_t38 + force_dot_t37;
+                        let u_d_sigma_t10 = rise_t10 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t13 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let rise_t14 = rise_t13 * rise_t10;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let force_dot_t40 = -force_dot_t39;
+                        let rise_2 = 1.0 - rise_t14;
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t40, lyapunov_dot_t34)
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.51785713;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t41, lyapunov_dot_t35)
+                };
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t42, lyapunov_dot_t36)
+            };
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t43, lyapunov_dot_t37)
+        };
+        let u_omega = e_v_0 + omega_1_excess_2;
+        let lyapunov_z = u_sigma + u_omega;
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
+        let psi_t2 = omega_1_excess_2 * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f32 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t86): (f32, f32) = if lyapunov_z < -1.5 {
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t33;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t63): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (sigma_t3, force_dot_t85): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t30 = -0.5 - lyapunov_z;
-                let rise_t31 = 1.0 - rise_t30;
-                let rise_t32 = rise_t31 * rise_t31;
-                let rise_t33 = rise_t32 * rise_t32;
-                let rise_t34 = rise_t30 * rise_t30;
-                let rise_t35 = rise_t30 + rise_t34;
-                let rise_t36 = 0.5 + rise_t35;
-                let rise_t37 = rise_t33 * rise_t36;
-                let rise_5 = 1.0 - rise_t37;
-                let sigma_t0 = -rise_5;
-                let force_dot_t68 = rise_t31 * rise_t32;
-                let force_dot_t69 = rise_t36 * force_dot_t68;
-                let force_dot_t70 = 4.0 * force_dot_t69;
-                let force_dot_t71 = -2.0 * rise_t30;
-                let force_dot_t72 = force_dot_t71 - 1.0;
-                let force_dot_t73 = rise_t33 * force_dot_t72;
-                let force_dot_t74 = force_dot_t70 + force_dot_t73;
-                (sigma_t0, force_dot_t74)
+            let (sigma_t3, force_dot_t62): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = rise_t15 * rise_t15;
+                let rise_t17 = rise_t15 + rise_t16;
+                let rise_t18 = 0.5 + rise_t17;
+                let rise_t19 = 1.0 - rise_t15;
+                let rise_t20 = rise_t19 * rise_t19;
+                let force_dot_t45 = rise_t19 * rise_t20;
+                let force_dot_t46 = rise_t18 * force_dot_t45;
+                let force_dot_t47 = 4.0 * force_dot_t46;
+                let rise_t21 = rise_t20 * rise_t20;
+                let force_dot_t48 = -2.0 * rise_t15;
+                let force_dot_t49 = force_dot_t48 - 1.0;
+                let force_dot_t50 = rise_t21 * force_dot_t49;
+                let force_dot_t51 = force_dot_t47 + force_dot_t50;
+                let rise_t22 = rise_t21 * rise_t18;
+                let rise_3 = 1.0 - rise_t22;
+                let sigma_t0 = -rise_3;
+                (sigma_t0, force_dot_t51)
             } else {
-                let (sigma_t2, force_dot_t84): (f32, f32) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, force_dot_t61): (f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0)
                 } else {
-                    let (sigma_t1, force_dot_t83): (f32, f32) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_dot_t60): (f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_14 = lyapunov_z - 0.5;
-                        let rise_t38 = 1.0 - switch_14;
-                        let rise_t39 = rise_t38 * rise_t38;
-                        let rise_t40 = rise_t39 * rise_t39;
-                        let rise_t41 = switch_14 * switch_14;
-                        let rise_t42 = switch_14 + rise_t41;
-                        let rise_t43 = 0.5 + rise_t42;
-                        let rise_t44 = rise_t40 * rise_t43;
-                        let rise_6 = 1.0 - rise_t44;
-                        let force_dot_t75 = rise_t38 * rise_t39;
-                        let force_dot_t76 = rise_t43 * force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = 2.0 * switch_14;
-                        let force_dot_t79 = 1.0 + force_dot_t78;
-                        let force_dot_t80 = rise_t40 * force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        (rise_6, force_dot_t82)
+                        let rise_t23 = switch_14 * switch_14;
+                        let rise_t24 = switch_14 + rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = 1.0 - switch_14;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let force_dot_t52 = rise_t26 * rise_t27;
+                        let force_dot_t53 = rise_t25 * force_dot_t52;
+                        let force_dot_t54 = -4.0 * force_dot_t53;
+                        let rise_t28 = rise_t27 * rise_t27;
+                        let force_dot_t55 = 2.0 * switch_14;
+                        let force_dot_t56 = 1.0 + force_dot_t55;
+                        let force_dot_t57 = rise_t28 * force_dot_t56;
+                        let force_dot_t58 = force_dot_t54 + force_dot_t57;
+                        let rise_t29 = rise_t28 * rise_t25;
+                        let force_dot_t59 = -force_dot_t58;
+                        let rise_4 = 1.0 - rise_t29;
+                        (rise_4, force_dot_t59)
                     } else {
                         (1.0, 0.0)
                     };
-                    (sigma_t1, force_dot_t83)
+                    (sigma_t1, force_dot_t60)
                 };
-                (sigma_t2, force_dot_t84)
+                (sigma_t2, force_dot_t61)
             };
-            (sigma_t3, force_dot_t85)
+            (sigma_t3, force_dot_t62)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t86, lyapunov_dot_t77): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.51785713 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = rise_t30 * rise_t30;
+                let rise_int_t28 = rise_t30 * rise_t31;
+                let lyapunov_dot_t39 = rise_t31 * rise_int_t28;
+                let lyapunov_dot_t40 = -4.0 * lyapunov_dot_t39;
+                let rise_int_t29 = rise_t31 * rise_t31;
+                let rise_int_t30 = rise_t30 * rise_int_t29;
+                let lyapunov_dot_t41 = -2.0 * rise_int_t30;
+                let lyapunov_dot_t42 = lyapunov_dot_t41 + lyapunov_dot_t40;
+                let lyapunov_dot_t43 = rise_t30 * rise_int_t28;
+                let lyapunov_dot_t44 = -4.0 * lyapunov_dot_t43;
+                let lyapunov_dot_t45 = lyapunov_dot_t44 - rise_int_t29;
+                let lyapunov_dot_t46 = -0.5 * lyapunov_dot_t45;
+                let lyapunov_dot_t47 = -0.5 - rise_t30;
+                let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
+                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t42;
+                let lyapunov_dot_t50 = lyapunov_dot_t48 + lyapunov_dot_t49;
+                let lyapunov_dot_t51 = rise_int_t28 * rise_int_t28;
+                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
+                let rise_int_t31 = rise_t31 * rise_int_t29;
+                let lyapunov_dot_t53 = -3.0 * rise_int_t31;
+                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
+                let lyapunov_dot_t55 = -0.14285715 * lyapunov_dot_t54;
+                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
+                let rise_t32 = rise_t30 + rise_t31;
+                let rise_t33 = 0.5 + rise_t32;
+                let rise_t34 = 1.0 - rise_t30;
+                let rise_t35 = rise_t34 * rise_t34;
+                let u_d_sigma_t18 = rise_t34 * rise_t35;
+                let u_d_sigma_t19 = rise_t33 * u_d_sigma_t18;
+                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
+                let u_d_sigma_t21 = -2.0 * rise_t30;
+                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
+                let rise_t36 = rise_t35 * rise_t35;
+                let u_d_sigma_t23 = rise_t36 * u_d_sigma_t22;
+                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
+                let rise_int_t32 = 0.5 * rise_t30;
+                let rise_int_t33 = 0.125 + rise_int_t32;
+                let rise_int_t34 = 0.5 * rise_t31;
+                let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                let rise_int_t36 = -0.5 * rise_int_t30;
+                let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                let rise_int_t38 = 0.5 * rise_int_t31;
+                let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                let rise_int_t40 = rise_int_t29 * rise_int_t28;
+                let rise_int_t41 = -0.14285715 * rise_int_t40;
+                let rise_int_3 = rise_int_t39 + rise_int_t41;
+                let force_dot_t64 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t65 = rise_t35 * rise_t33;
+                let force_dot_t66 = 3.0 * force_dot_t65;
+                let force_dot_t67 = force_dot_t64 + force_dot_t66;
+                let force_dot_t68 = 4.0 * force_dot_t64;
+                let force_dot_t69 = 2.0 * rise_t36;
+                let force_dot_t70 = force_dot_t68 + force_dot_t69;
+                let force_dot_t71 = 4.0 * force_dot_t67;
+                let force_dot_t72 = force_dot_t71 + force_dot_t70;
+                let rise_t37 = rise_t36 * rise_t33;
+                let rise_5 = 1.0 - rise_t37;
+                let u_sigma_t4 = -rise_5;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = switch_6 * switch_6;
+                        let rise_int_t42 = switch_6 * rise_t38;
+                        let lyapunov_dot_t57 = rise_t38 * rise_int_t42;
+                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
+                        let rise_int_t43 = rise_t38 * rise_t38;
+                        let rise_int_t44 = switch_6 * rise_int_t43;
+                        let lyapunov_dot_t59 = 2.0 * rise_int_t44;
+                        let lyapunov_dot_t60 = lyapunov_dot_t59 + lyapunov_dot_t58;
+                        let lyapunov_dot_t61 = 0.5 * lyapunov_dot_t60;
+                        let lyapunov_dot_t62 = switch_6 * rise_int_t42;
+                        let lyapunov_dot_t63 = 4.0 * lyapunov_dot_t62;
+                        let lyapunov_dot_t64 = rise_int_t43 + lyapunov_dot_t63;
+                        let lyapunov_dot_t65 = -0.5 * lyapunov_dot_t64;
+                        let lyapunov_dot_t66 = e_p_1 + lyapunov_dot_t65;
+                        let lyapunov_dot_t67 = lyapunov_dot_t66 + lyapunov_dot_t61;
+                        let lyapunov_dot_t68 = rise_int_t42 * rise_int_t42;
+                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
+                        let rise_int_t45 = rise_t38 * rise_int_t43;
+                        let lyapunov_dot_t70 = 3.0 * rise_int_t45;
+                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
+                        let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
+                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
+                        let rise_int_t46 = 0.5 * switch_6;
+                        let rise_int_t47 = 0.125 + rise_int_t46;
+                        let rise_int_t48 = 0.5 * rise_t38;
+                        let rise_int_t49 = rise_int_t47 + rise_int_t48;
+                        let rise_int_t50 = -0.5 * rise_int_t44;
+                        let rise_int_t51 = rise_int_t49 + rise_int_t50;
+                        let rise_int_t52 = 0.5 * rise_int_t45;
+                        let rise_int_t53 = rise_int_t51 + rise_int_t52;
+                        let rise_int_t54 = rise_int_t43 * rise_int_t42;
+                        let rise_int_t55 = -0.14285715 * rise_int_t54;
+                        let rise_int_4 = rise_int_t53 + rise_int_t55;
+                        let rise_t39 = switch_6 + rise_t38;
+                        let rise_t40 = 0.5 + rise_t39;
+                        let rise_t41 = 1.0 - switch_6;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let force_dot_t73 = rise_t42 * rise_t40;
+                        let force_dot_t74 = -3.0 * force_dot_t73;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let force_dot_t75 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t76 = force_dot_t75 + force_dot_t74;
+                        let force_dot_t77 = -4.0 * force_dot_t75;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let force_dot_t78 = 2.0 * rise_t43;
+                        let force_dot_t79 = force_dot_t77 + force_dot_t78;
+                        let force_dot_t80 = -4.0 * force_dot_t76;
+                        let force_dot_t81 = force_dot_t80 + force_dot_t79;
+                        let u_d_sigma_t28 = rise_t40 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let rise_t44 = rise_t43 * rise_t40;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let force_dot_t82 = -force_dot_t81;
+                        let rise_6 = 1.0 - rise_t44;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t82, lyapunov_dot_t73)
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.51785713;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74)
+                };
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75)
+            };
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t7 = omega_1_excess * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f32 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t11 = params.k * psi_2;
-        let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t16;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
         let (sigma_2, force_dot_t105): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
             let (sigma_t7, force_dot_t104): (f32, f32) = if lyapunov_z_2 < -0.5 {
                 let rise_t45 = -0.5 - lyapunov_z_2;
-                let rise_t46 = 1.0 - rise_t45;
-                let rise_t47 = rise_t46 * rise_t46;
-                let rise_t48 = rise_t47 * rise_t47;
-                let rise_t49 = rise_t45 * rise_t45;
-                let rise_t50 = rise_t45 + rise_t49;
-                let rise_t51 = 0.5 + rise_t50;
-                let rise_t52 = rise_t48 * rise_t51;
-                let rise_7 = 1.0 - rise_t52;
-                let sigma_t4 = -rise_7;
-                let force_dot_t87 = rise_t46 * rise_t47;
-                let force_dot_t88 = rise_t51 * force_dot_t87;
+                let rise_t46 = rise_t45 * rise_t45;
+                let rise_t47 = rise_t45 + rise_t46;
+                let rise_t48 = 0.5 + rise_t47;
+                let rise_t49 = 1.0 - rise_t45;
+                let rise_t50 = rise_t49 * rise_t49;
+                let force_dot_t87 = rise_t49 * rise_t50;
+                let force_dot_t88 = rise_t48 * force_dot_t87;
                 let force_dot_t89 = 4.0 * force_dot_t88;
+                let rise_t51 = rise_t50 * rise_t50;
                 let force_dot_t90 = -2.0 * rise_t45;
                 let force_dot_t91 = force_dot_t90 - 1.0;
-                let force_dot_t92 = rise_t48 * force_dot_t91;
+                let force_dot_t92 = rise_t51 * force_dot_t91;
                 let force_dot_t93 = force_dot_t89 + force_dot_t92;
+                let rise_t52 = rise_t51 * rise_t48;
+                let rise_7 = 1.0 - rise_t52;
+                let sigma_t4 = -rise_7;
                 (sigma_t4, force_dot_t93)
             } else {
                 let (sigma_t6, force_dot_t103): (f32, f32) = if lyapunov_z_2 <= 0.5 {
@@ -3912,22 +3898,22 @@ pub mod bounded_c3 {
                 } else {
                     let (sigma_t5, force_dot_t102): (f32, f32) = if lyapunov_z_2 <= 1.5 {
                         let switch_22 = lyapunov_z_2 - 0.5;
-                        let rise_t53 = 1.0 - switch_22;
-                        let rise_t54 = rise_t53 * rise_t53;
-                        let rise_t55 = rise_t54 * rise_t54;
-                        let rise_t56 = switch_22 * switch_22;
-                        let rise_t57 = switch_22 + rise_t56;
-                        let rise_t58 = 0.5 + rise_t57;
-                        let rise_t59 = rise_t55 * rise_t58;
-                        let rise_8 = 1.0 - rise_t59;
-                        let force_dot_t94 = rise_t53 * rise_t54;
-                        let force_dot_t95 = rise_t58 * force_dot_t94;
+                        let rise_t53 = switch_22 * switch_22;
+                        let rise_t54 = switch_22 + rise_t53;
+                        let rise_t55 = 0.5 + rise_t54;
+                        let rise_t56 = 1.0 - switch_22;
+                        let rise_t57 = rise_t56 * rise_t56;
+                        let force_dot_t94 = rise_t56 * rise_t57;
+                        let force_dot_t95 = rise_t55 * force_dot_t94;
                         let force_dot_t96 = -4.0 * force_dot_t95;
+                        let rise_t58 = rise_t57 * rise_t57;
                         let force_dot_t97 = 2.0 * switch_22;
                         let force_dot_t98 = 1.0 + force_dot_t97;
-                        let force_dot_t99 = rise_t55 * force_dot_t98;
+                        let force_dot_t99 = rise_t58 * force_dot_t98;
                         let force_dot_t100 = force_dot_t96 + force_dot_t99;
+                        let rise_t59 = rise_t58 * rise_t55;
                         let force_dot_t101 = -force_dot_t100;
+                        let rise_8 = 1.0 - rise_t59;
                         (rise_8, force_dot_t101)
                     } else {
                         (1.0, 0.0)
@@ -3938,167 +3924,181 @@ pub mod bounded_c3 {
             };
             (sigma_t7, force_dot_t104)
         };
-        let force_t14 = sigma_2 + force_t13;
-        let force_t15 = force_t14 + force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sinf(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cosf(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t106 = r_1 * thrust;
+        let force_dot_t107 = force_dot_t106 - params.g;
+        let force_dot_t108 = force_dot_t107 - p_star[2][1];
+        let force_dot_t109 = u_d_omega_t16 * force_dot_t108;
+        let force_dot_t119: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t110 = psi_t6 * psi_t6;
+            let force_dot_t111 = force_t13 + force_dot_t108;
+            let force_dot_t112 = force_dot_t110 * force_dot_t111;
+            let force_dot_t113 = omega_1_excess * force_dot_t112;
+            let force_dot_t114 = psi_t6 * force_dot_t109;
+            let force_dot_t115 = force_dot_t114 - force_dot_t113;
+            let force_dot_t116 = psi_t9 * psi_t9;
+            let force_dot_t117 = force_dot_t116 * force_dot_t115;
+            let force_dot_t118 = -force_dot_t117;
+            force_dot_t118
+        };
+        let force_dot_t120 = thrust_t0 * thrust;
+        let force_dot_t121 = p_star[2][0] + force_dot_t120;
+        let force_dot_t122 = u_d_omega_t33 * force_dot_t121;
+        let force_dot_t131: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t123 = psi_t1 * psi_t1;
+            let force_dot_t124 = force_t5 - force_dot_t121;
+            let force_dot_t125 = force_dot_t123 * force_dot_t124;
+            let force_dot_t126 = omega_1_excess_2 * force_dot_t125;
+            let force_dot_t127 = psi_t1 * force_dot_t122;
+            let force_dot_t128 = force_dot_t127 + force_dot_t126;
+            let force_dot_t129 = psi_t4 * psi_t4;
+            let force_dot_t130 = force_dot_t129 * force_dot_t128;
+            force_dot_t130
+        };
+        let force_dot_t132 = params.k * force_dot_t131;
+        let force_dot_t133 = u_sigma * force_dot_t132;
+        let force_dot_t134 = force_t0 * force_t5;
+        let force_dot_t135 = force_dot_t134 + force_dot_t133;
+        let force_dot_t136 = force_dot_t21 * force_dot_t121;
+        let force_dot_t137 = force_t1 * force_t1;
+        let force_dot_t138 = force_dot_t137 * force_dot_t136;
+        let force_dot_t139 = force_t1 * force_dot_t135;
+        let force_dot_t140 = force_t2 * force_dot_t138;
+        let force_dot_t141 = force_dot_t139 + force_dot_t140;
+        let force_dot_t142 = force_dot_t121 + force_dot_t122;
+        let force_dot_t143 = force_t5 - force_dot_t142;
+        let force_dot_t144 = force_dot_t63 * force_dot_t143;
+        let force_dot_t145 = force_dot_t144 + force_dot_t141;
+        let force_dot_t146 = force_t5 * force_dot_t138;
+        let force_dot_t147 = u_d_sigma * force_dot_t121;
+        let force_dot_t148 = e_v_0 * force_dot_t44;
+        let force_dot_t149 = e_v_0 * force_dot_t148;
+        let force_dot_t150 = force_dot_t149 - force_dot_t147;
+        let force_dot_t151 = force_t1 * force_dot_t150;
+        let force_dot_t152 = force_dot_t146 + force_dot_t151;
+        let force_dot_t153 = force_dot_t145 + force_dot_t152;
+        let force_dot_t154 = params.k * force_dot_t119;
+        let force_dot_t155 = u_sigma_2 * force_dot_t154;
+        let force_dot_t156 = force_t8 * force_t13;
+        let force_dot_t157 = force_dot_t156 + force_dot_t155;
+        let force_dot_t158 = force_dot_t10 * force_dot_t108;
+        let force_dot_t159 = force_t9 * force_t9;
+        let force_dot_t160 = force_dot_t159 * force_dot_t158;
+        let force_dot_t161 = force_t9 * force_dot_t157;
+        let force_dot_t162 = force_t10 * force_dot_t160;
+        let force_dot_t163 = force_dot_t161 - force_dot_t162;
+        let force_dot_t164 = force_dot_t108 + force_dot_t109;
+        let force_dot_t165 = force_t13 + force_dot_t164;
+        let force_dot_t166 = force_dot_t105 * force_dot_t165;
+        let force_dot_t167 = force_dot_t166 + force_dot_t163;
+        let force_dot_t168 = force_t13 * force_dot_t160;
+        let force_dot_t169 = u_d_sigma_2 * force_dot_t108;
+        let force_dot_t170 = e_v_1 * force_dot_t86;
+        let force_dot_t171 = e_v_1 * force_dot_t170;
+        let force_dot_t172 = force_dot_t171 + force_dot_t169;
+        let force_dot_t173 = force_t9 * force_dot_t172;
+        let force_dot_t174 = force_dot_t173 - force_dot_t168;
+        let force_dot_t175 = force_dot_t167 + force_dot_t174;
+        let force_dot_1 = p_star[3][1] - force_dot_t175;
+        let force_dot_0 = p_star[3][0] - force_dot_t153;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t78 = r_1 * omega;
+        let lyapunov_dot_t79 = r_star_0 * lyapunov_dot_t78;
+        let lyapunov_dot_t80 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t81 = lyapunov_dot_t79 + lyapunov_dot_t80;
+        let lyapunov_dot_t82 = thrust_t0 * omega;
+        let lyapunov_dot_t83 = r_star_1 * lyapunov_dot_t82;
+        let lyapunov_dot_t84 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t85 = lyapunov_dot_t84 - lyapunov_dot_t83;
+        let lyapunov_dot_t86 = lyapunov_dot_t85 - lyapunov_dot_t81;
+        let lyapunov_dot_t87 = lyapunov_z * force_dot_t143;
+        let lyapunov_dot_t88 = e_v_0 * lyapunov_dot_t38;
+        let lyapunov_dot_t89 = params.k * lyapunov_dot_t88;
+        let lyapunov_dot_t90 = lyapunov_dot_t89 + lyapunov_dot_t87;
+        let lyapunov_dot_t91 = lyapunov_z_2 * force_dot_t165;
+        let lyapunov_dot_t92 = e_v_1 * lyapunov_dot_t77;
+        let lyapunov_dot_t93 = params.k * lyapunov_dot_t92;
+        let lyapunov_dot_t94 = lyapunov_dot_t93 + lyapunov_dot_t91;
+        let lyapunov_dot_t95 = lyapunov_dot_t90 + lyapunov_dot_t94;
+        let lyapunov_dot_t96 = params.w * lyapunov_dot_t86;
+        let lyapunov_dot = lyapunov_dot_t95 - lyapunov_dot_t96;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = lyapunov_z * lyapunov_z;
+        let lyapunov_t4 = 0.5 * lyapunov_t3;
+        let lyapunov_t5 = params.k * sigma_int;
+        let lyapunov = lyapunov_t5 + lyapunov_t4;
+        let lyapunov_t6 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 1.0 - lyapunov_t2;
         let lyapunov_t10 = params.w * lyapunov_t9;
         let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t78 = e_v_0 * lyapunov_dot_t38;
-        let lyapunov_dot_t79 = params.k * lyapunov_dot_t78;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t106 = thrust_t0 * thrust;
-        let force_dot_t107 = p_star[2][0] + force_dot_t106;
-        let force_dot_t108 = u_d_omega_t16 * force_dot_t107;
-        let force_dot_t109 = force_dot_t107 + force_dot_t108;
-        let force_dot_t110 = force_t1 - force_dot_t109;
-        let lyapunov_dot_t80 = lyapunov_z * force_dot_t110;
-        let lyapunov_dot_t81 = lyapunov_dot_t79 + lyapunov_dot_t80;
-        let lyapunov_dot_t82 = e_v_1 * lyapunov_dot_t77;
-        let lyapunov_dot_t83 = params.k * lyapunov_dot_t82;
-        let force_dot_t111 = r_1 * thrust;
-        let force_dot_t112 = force_dot_t111 - params.g;
-        let force_dot_t113 = force_dot_t112 - p_star[2][1];
-        let force_dot_t114 = u_d_omega_t33 * force_dot_t113;
-        let force_dot_t115 = force_dot_t113 + force_dot_t114;
-        let force_dot_t116 = force_t9 + force_dot_t115;
-        let lyapunov_dot_t84 = lyapunov_z_2 * force_dot_t116;
-        let lyapunov_dot_t85 = lyapunov_dot_t83 + lyapunov_dot_t84;
-        let lyapunov_dot_t86 = lyapunov_dot_t81 + lyapunov_dot_t85;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t117 = force_dot_t105 * force_dot_t116;
-        let force_dot_t118 = force_t11 * force_t9;
-        let force_dot_t128: f32 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t119 = psi_t9 * psi_t9;
-            let force_dot_t120 = psi_t6 * force_dot_t114;
-            let force_dot_t121 = psi_t6 * psi_t6;
-            let force_dot_t122 = force_t9 + force_dot_t113;
-            let force_dot_t123 = force_dot_t121 * force_dot_t122;
-            let force_dot_t124 = omega_1_excess_2 * force_dot_t123;
-            let force_dot_t125 = force_dot_t120 - force_dot_t124;
-            let force_dot_t126 = force_dot_t119 * force_dot_t125;
-            let force_dot_t127 = -force_dot_t126;
-            force_dot_t127
-        };
-        let force_dot_t129 = params.k * force_dot_t128;
-        let force_dot_t130 = u_sigma_2 * force_dot_t129;
-        let force_dot_t131 = force_dot_t118 + force_dot_t130;
-        let force_dot_t132 = force_t8 * force_dot_t131;
-        let force_dot_t133 = force_t8 * force_t8;
-        let force_dot_t134 = force_dot_t67 * force_dot_t113;
-        let force_dot_t135 = force_dot_t133 * force_dot_t134;
-        let force_dot_t136 = force_t12 * force_dot_t135;
-        let force_dot_t137 = force_dot_t132 - force_dot_t136;
-        let force_dot_t138 = force_dot_t117 + force_dot_t137;
-        let force_dot_t139 = force_t9 * force_dot_t135;
-        let force_dot_t140 = e_v_1 * force_dot_t56;
-        let force_dot_t141 = e_v_1 * force_dot_t140;
-        let force_dot_t142 = u_d_sigma_2 * force_dot_t113;
-        let force_dot_t143 = force_dot_t141 + force_dot_t142;
-        let force_dot_t144 = force_t8 * force_dot_t143;
-        let force_dot_t145 = force_dot_t144 - force_dot_t139;
-        let force_dot_t146 = force_dot_t138 + force_dot_t145;
-        let force_dot_1 = p_star[3][1] - force_dot_t146;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t147 = force_dot_t86 * force_dot_t110;
-        let force_dot_t148 = force_t3 * force_t1;
-        let force_dot_t157: f32 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t149 = psi_t4 * psi_t4;
-            let force_dot_t150 = psi_t1 * force_dot_t108;
-            let force_dot_t151 = psi_t1 * psi_t1;
-            let force_dot_t152 = force_t1 - force_dot_t107;
-            let force_dot_t153 = force_dot_t151 * force_dot_t152;
-            let force_dot_t154 = omega_1_excess * force_dot_t153;
-            let force_dot_t155 = force_dot_t150 + force_dot_t154;
-            let force_dot_t156 = force_dot_t149 * force_dot_t155;
-            force_dot_t156
-        };
-        let force_dot_t158 = params.k * force_dot_t157;
-        let force_dot_t159 = u_sigma * force_dot_t158;
-        let force_dot_t160 = force_dot_t148 + force_dot_t159;
-        let force_dot_t161 = force_t0 * force_dot_t160;
-        let force_dot_t162 = force_t0 * force_t0;
-        let force_dot_t163 = force_dot_t33 * force_dot_t107;
-        let force_dot_t164 = force_dot_t162 * force_dot_t163;
-        let force_dot_t165 = force_t4 * force_dot_t164;
-        let force_dot_t166 = force_dot_t161 + force_dot_t165;
-        let force_dot_t167 = force_dot_t147 + force_dot_t166;
-        let force_dot_t168 = force_t1 * force_dot_t164;
-        let force_dot_t169 = e_v_0 * force_dot_t22;
-        let force_dot_t170 = e_v_0 * force_dot_t169;
-        let force_dot_t171 = u_d_sigma * force_dot_t107;
-        let force_dot_t172 = force_dot_t170 - force_dot_t171;
-        let force_dot_t173 = force_t0 * force_dot_t172;
-        let force_dot_t174 = force_dot_t168 + force_dot_t173;
-        let force_dot_t175 = force_dot_t167 + force_dot_t174;
-        let force_dot_0 = p_star[3][0] - force_dot_t175;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t87 = r_1 * omega;
-        let lyapunov_dot_t88 = r_star_0 * lyapunov_dot_t87;
-        let lyapunov_dot_t89 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t90 = lyapunov_dot_t88 + lyapunov_dot_t89;
-        let lyapunov_dot_t91 = thrust_t0 * omega;
-        let lyapunov_dot_t92 = r_star_1 * lyapunov_dot_t91;
-        let lyapunov_dot_t93 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t94 = lyapunov_dot_t93 - lyapunov_dot_t92;
-        let lyapunov_dot_t95 = lyapunov_dot_t94 - lyapunov_dot_t90;
-        let lyapunov_dot_t96 = params.w * lyapunov_dot_t95;
-        let lyapunov_dot = lyapunov_dot_t86 - lyapunov_dot_t96;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -4135,104 +4135,104 @@ pub mod bounded_c5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let force_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t1 = 2.0 * force_dot_t0;
                 let rise_t3 = rise_t2 * rise_t2;
+                let force_dot_t2 = 3.0 * rise_t3;
+                let force_dot_t3 = force_dot_t1 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t0;
+                let force_dot_t5 = rise_t3 + force_dot_t4;
+                let force_dot_t6 = 2.0 * force_dot_t5;
+                let force_dot_t7 = 4.0 * force_dot_t3;
+                let force_dot_t8 = force_dot_t6 + force_dot_t7;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
                 let rise_t4 = rise_t2 * rise_t3;
                 let rise_t5 = 7.0 * rise_t0;
                 let rise_t6 = 7.0 + rise_t5;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let force_dot_t9 = 14.0 * rise_t0;
+                let force_dot_t10 = force_dot_t9 - u_d_sigma_t7;
+                let force_dot_t11 = force_dot_t10 - u_d_sigma_t7;
                 let rise_t7 = rise_t0 * rise_t6;
                 let rise_t8 = 4.5 + rise_t7;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let force_dot_t12 = rise_t0 * force_dot_t11;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t9;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t9;
+                let force_dot_t15 = rise_t4 * force_dot_t14;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
                 let rise_t9 = rise_t0 * rise_t8;
                 let rise_t10 = 2.0 + rise_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let force_dot_t16 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t17 = force_dot_t16 + force_dot_t15;
                 let rise_t11 = rise_t0 * rise_t10;
                 let rise_t12 = 0.5 + rise_t11;
+                let force_dot_t18 = rise_t12 * force_dot_t8;
+                let force_dot_t19 = force_dot_t16 + force_dot_t18;
+                let force_dot_t20 = force_dot_t19 + force_dot_t17;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = rise_t0 * rise_t0;
+                let rise_int_t1 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t0 = rise_int_t0 * rise_int_t1;
+                let lyapunov_dot_t1 = -3.0 * lyapunov_dot_t0;
+                let rise_int_t2 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t2 = rise_int_t2 * rise_int_t2;
+                let lyapunov_dot_t3 = -4.0 * lyapunov_dot_t2;
+                let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
+                let lyapunov_dot_t5 = -3.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -0.5 - rise_t0;
+                let lyapunov_dot_t7 = lyapunov_dot_t6 + lyapunov_dot_t5;
+                let rise_int_t3 = rise_int_t2 * rise_int_t1;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t3;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t3;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let rise_int_t4 = rise_int_t1 * rise_int_t1;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t4;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = rise_int_t0 * rise_int_t3;
+                let lyapunov_dot_t16 = -8.0 * lyapunov_dot_t15;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let lyapunov_dot_t17 = -2.0 * rise_int_t5;
+                let lyapunov_dot_t18 = lyapunov_dot_t17 + lyapunov_dot_t16;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = rise_int_t2 * rise_int_t3;
+                let lyapunov_dot_t22 = -8.0 * lyapunov_dot_t21;
+                let rise_int_t6 = rise_int_t0 * rise_int_t4;
+                let lyapunov_dot_t23 = -3.0 * rise_int_t6;
+                let lyapunov_dot_t24 = lyapunov_dot_t23 + lyapunov_dot_t22;
+                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                let rise_int_t7 = 0.5 * rise_t0;
+                let rise_int_t8 = 0.125 + rise_int_t7;
+                let rise_int_t9 = 0.5 * rise_int_t0;
+                let rise_int_t10 = rise_int_t8 + rise_int_t9;
+                let rise_int_t11 = -3.0 * rise_int_t3;
+                let rise_int_t12 = rise_int_t10 + rise_int_t11;
+                let rise_int_t13 = 7.5 * rise_int_t4;
+                let rise_int_t14 = rise_int_t12 + rise_int_t13;
+                let rise_int_t15 = -7.5 * rise_int_t5;
+                let rise_int_t16 = rise_int_t14 + rise_int_t15;
+                let rise_int_t17 = 3.5 * rise_int_t6;
+                let rise_int_t18 = rise_int_t16 + rise_int_t17;
+                let rise_int_t19 = rise_int_t2 * rise_int_t4;
+                let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
                 let rise_t13 = rise_t4 * rise_t12;
                 let rise = 1.0 - rise_t13;
                 let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t3;
-                let u_d_sigma_t1 = 2.0 * u_d_sigma_t0;
-                let u_d_sigma_t2 = rise_t1 * rise_t2;
-                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t2;
-                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = u_d_sigma_t1 + u_d_sigma_t4;
-                let u_d_sigma_t6 = rise_t12 * u_d_sigma_t5;
-                let u_d_sigma_t7 = -7.0 * rise_t0;
-                let u_d_sigma_t8 = u_d_sigma_t7 - rise_t6;
-                let u_d_sigma_t9 = rise_t0 * u_d_sigma_t8;
-                let u_d_sigma_t10 = u_d_sigma_t9 - rise_t8;
-                let u_d_sigma_t11 = rise_t0 * u_d_sigma_t10;
-                let u_d_sigma_t12 = u_d_sigma_t11 - rise_t10;
-                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t12;
-                let u_d_sigma_t14 = u_d_sigma_t6 + u_d_sigma_t13;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = rise_t0 * rise_t0;
-                let rise_int_t3 = 0.5 * rise_int_t2;
-                let rise_int_t4 = rise_int_t1 + rise_int_t3;
-                let rise_int_t5 = rise_t0 * rise_int_t2;
-                let rise_int_t6 = rise_int_t2 * rise_int_t2;
-                let rise_int_t7 = rise_int_t5 * rise_int_t6;
-                let rise_int_t8 = -3.0 * rise_int_t7;
-                let rise_int_t9 = rise_int_t4 + rise_int_t8;
-                let rise_int_t10 = rise_int_t6 * rise_int_t6;
-                let rise_int_t11 = 7.5 * rise_int_t10;
-                let rise_int_t12 = rise_int_t9 + rise_int_t11;
-                let rise_int_t13 = rise_t0 * rise_int_t10;
-                let rise_int_t14 = -7.5 * rise_int_t13;
-                let rise_int_t15 = rise_int_t12 + rise_int_t14;
-                let rise_int_t16 = rise_int_t2 * rise_int_t10;
-                let rise_int_t17 = 3.5 * rise_int_t16;
-                let rise_int_t18 = rise_int_t15 + rise_int_t17;
-                let rise_int_t19 = rise_int_t5 * rise_int_t10;
-                let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
-                let rise_int = rise_int_t18 + rise_int_t20;
-                let force_dot_t0 = u_d_sigma_t5 * u_d_sigma_t12;
-                let force_dot_t1 = rise_t1 * u_d_sigma_t2;
-                let force_dot_t2 = 4.0 * force_dot_t1;
-                let force_dot_t3 = rise_t3 + force_dot_t2;
-                let force_dot_t4 = 2.0 * force_dot_t3;
-                let force_dot_t5 = 2.0 * force_dot_t1;
-                let force_dot_t6 = 3.0 * rise_t3;
-                let force_dot_t7 = force_dot_t5 + force_dot_t6;
-                let force_dot_t8 = 4.0 * force_dot_t7;
-                let force_dot_t9 = force_dot_t4 + force_dot_t8;
-                let force_dot_t10 = rise_t12 * force_dot_t9;
-                let force_dot_t11 = force_dot_t0 + force_dot_t10;
-                let force_dot_t12 = 14.0 * rise_t0;
-                let force_dot_t13 = force_dot_t12 - u_d_sigma_t8;
-                let force_dot_t14 = force_dot_t13 - u_d_sigma_t8;
-                let force_dot_t15 = rise_t0 * force_dot_t14;
-                let force_dot_t16 = force_dot_t15 - u_d_sigma_t10;
-                let force_dot_t17 = force_dot_t16 - u_d_sigma_t10;
-                let force_dot_t18 = rise_t4 * force_dot_t17;
-                let force_dot_t19 = force_dot_t0 + force_dot_t18;
-                let force_dot_t20 = force_dot_t11 + force_dot_t19;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
             } else {
                 let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
@@ -4244,103 +4244,103 @@ pub mod bounded_c5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let force_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t22 = -2.0 * force_dot_t21;
                         let rise_t16 = rise_t15 * rise_t15;
+                        let force_dot_t23 = -3.0 * rise_t16;
+                        let force_dot_t24 = force_dot_t22 + force_dot_t23;
+                        let force_dot_t25 = -4.0 * force_dot_t21;
+                        let force_dot_t26 = force_dot_t25 - rise_t16;
+                        let force_dot_t27 = -2.0 * force_dot_t26;
+                        let force_dot_t28 = -4.0 * force_dot_t24;
+                        let force_dot_t29 = force_dot_t27 + force_dot_t28;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
                         let rise_t17 = rise_t15 * rise_t16;
                         let rise_t18 = 7.0 * switch_2;
                         let rise_t19 = 7.0 + rise_t18;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let force_dot_t30 = 14.0 * switch_2;
+                        let force_dot_t31 = u_d_sigma_t21 + force_dot_t30;
+                        let force_dot_t32 = u_d_sigma_t21 + force_dot_t31;
                         let rise_t20 = switch_2 * rise_t19;
                         let rise_t21 = 4.5 + rise_t20;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let force_dot_t33 = switch_2 * force_dot_t32;
+                        let force_dot_t34 = u_d_sigma_t23 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t23 + force_dot_t34;
+                        let force_dot_t36 = rise_t17 * force_dot_t35;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
                         let rise_t22 = switch_2 * rise_t21;
                         let rise_t23 = 2.0 + rise_t22;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let force_dot_t37 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t38 = force_dot_t37 + force_dot_t36;
                         let rise_t24 = switch_2 * rise_t23;
                         let rise_t25 = 0.5 + rise_t24;
-                        let rise_t26 = rise_t17 * rise_t25;
-                        let rise_2 = 1.0 - rise_t26;
-                        let u_d_sigma_t15 = rise_t14 * rise_t16;
-                        let u_d_sigma_t16 = -2.0 * u_d_sigma_t15;
-                        let u_d_sigma_t17 = rise_t14 * rise_t15;
-                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t17;
-                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
-                        let u_d_sigma_t20 = u_d_sigma_t16 + u_d_sigma_t19;
-                        let u_d_sigma_t21 = rise_t25 * u_d_sigma_t20;
-                        let u_d_sigma_t22 = rise_t18 + rise_t19;
-                        let u_d_sigma_t23 = switch_2 * u_d_sigma_t22;
-                        let u_d_sigma_t24 = rise_t21 + u_d_sigma_t23;
-                        let u_d_sigma_t25 = switch_2 * u_d_sigma_t24;
-                        let u_d_sigma_t26 = rise_t23 + u_d_sigma_t25;
-                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = u_d_sigma_t21 + u_d_sigma_t27;
-                        let u_d_sigma_t29 = -u_d_sigma_t28;
-                        let rise_int_t21 = 0.5 * switch_2;
-                        let rise_int_t22 = 0.125 + rise_int_t21;
-                        let rise_int_t23 = switch_2 * switch_2;
-                        let rise_int_t24 = 0.5 * rise_int_t23;
-                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
-                        let rise_int_t26 = switch_2 * rise_int_t23;
-                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
-                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
-                        let rise_int_t29 = -3.0 * rise_int_t28;
-                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
-                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
-                        let rise_int_t32 = 7.5 * rise_int_t31;
-                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
-                        let rise_int_t34 = switch_2 * rise_int_t31;
-                        let rise_int_t35 = -7.5 * rise_int_t34;
-                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
-                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
-                        let rise_int_t38 = 3.5 * rise_int_t37;
-                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
-                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
-                        let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
-                        let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        let force_dot_t21 = u_d_sigma_t20 * u_d_sigma_t26;
-                        let force_dot_t22 = rise_t14 * u_d_sigma_t17;
-                        let force_dot_t23 = -4.0 * force_dot_t22;
-                        let force_dot_t24 = force_dot_t23 - rise_t16;
-                        let force_dot_t25 = -2.0 * force_dot_t24;
-                        let force_dot_t26 = -2.0 * force_dot_t22;
-                        let force_dot_t27 = -3.0 * rise_t16;
-                        let force_dot_t28 = force_dot_t26 + force_dot_t27;
-                        let force_dot_t29 = -4.0 * force_dot_t28;
-                        let force_dot_t30 = force_dot_t25 + force_dot_t29;
-                        let force_dot_t31 = rise_t25 * force_dot_t30;
-                        let force_dot_t32 = force_dot_t21 + force_dot_t31;
-                        let force_dot_t33 = 14.0 * switch_2;
-                        let force_dot_t34 = u_d_sigma_t22 + force_dot_t33;
-                        let force_dot_t35 = u_d_sigma_t22 + force_dot_t34;
-                        let force_dot_t36 = switch_2 * force_dot_t35;
-                        let force_dot_t37 = u_d_sigma_t24 + force_dot_t36;
-                        let force_dot_t38 = u_d_sigma_t24 + force_dot_t37;
-                        let force_dot_t39 = rise_t17 * force_dot_t38;
-                        let force_dot_t40 = force_dot_t21 + force_dot_t39;
-                        let force_dot_t41 = force_dot_t32 + force_dot_t40;
-                        let force_dot_t42 = -force_dot_t41;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let force_dot_t39 = rise_t25 * force_dot_t29;
+                        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t40 + force_dot_t38;
+                        let rise_int_t21 = switch_2 * switch_2;
+                        let rise_int_t22 = rise_int_t21 * rise_int_t21;
+                        let lyapunov_dot_t27 = rise_int_t21 * rise_int_t22;
                         let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let rise_int_t23 = switch_2 * rise_int_t21;
+                        let lyapunov_dot_t29 = rise_int_t23 * rise_int_t23;
                         let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
                         let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
                         let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
                         let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let rise_int_t24 = rise_int_t23 * rise_int_t22;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t24;
                         let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t24;
                         let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let rise_int_t25 = rise_int_t22 * rise_int_t22;
+                        let lyapunov_dot_t38 = rise_int_t25 + lyapunov_dot_t37;
                         let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
                         let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t41 = rise_int_t21 * rise_int_t24;
+                        let lyapunov_dot_t42 = 8.0 * lyapunov_dot_t41;
+                        let rise_int_t26 = switch_2 * rise_int_t25;
+                        let lyapunov_dot_t43 = 2.0 * rise_int_t26;
+                        let lyapunov_dot_t44 = lyapunov_dot_t43 + lyapunov_dot_t42;
                         let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
                         let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t47 = rise_int_t23 * rise_int_t24;
+                        let lyapunov_dot_t48 = 8.0 * lyapunov_dot_t47;
+                        let rise_int_t27 = rise_int_t21 * rise_int_t25;
+                        let lyapunov_dot_t49 = 3.0 * rise_int_t27;
+                        let lyapunov_dot_t50 = lyapunov_dot_t49 + lyapunov_dot_t48;
                         let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let rise_int_t28 = 0.5 * switch_2;
+                        let rise_int_t29 = 0.125 + rise_int_t28;
+                        let rise_int_t30 = 0.5 * rise_int_t21;
+                        let rise_int_t31 = rise_int_t29 + rise_int_t30;
+                        let rise_int_t32 = -3.0 * rise_int_t24;
+                        let rise_int_t33 = rise_int_t31 + rise_int_t32;
+                        let rise_int_t34 = 7.5 * rise_int_t25;
+                        let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                        let rise_int_t36 = -7.5 * rise_int_t26;
+                        let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                        let rise_int_t38 = 3.5 * rise_int_t27;
+                        let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t23 * rise_int_t25;
+                        let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let force_dot_t42 = -force_dot_t41;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_2 = 1.0 - rise_t26;
                         (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42, lyapunov_dot_t52)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636363636364;
@@ -4352,31 +4352,30 @@ pub mod bounded_c5 {
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
         };
-        let lyapunov_t0 = params.k * sigma_int;
         let e_v_0 = state.v[0] - p_star[1][0];
         let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
+            let u_d_omega_t0 = switch_8 * omega_5_excess_t0;
+            let force_dot_t47 = switch_8 * u_d_omega_t0;
+            let force_dot_t48 = 2.0 * force_dot_t47;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
-            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
-            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_8 * omega_5_excess_t1;
-            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
-            let u_d_omega_t2 = switch_8 * omega_5_excess_t0;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
+            let force_dot_t49 = 3.0 * omega_5_excess_t1;
+            let force_dot_t50 = force_dot_t48 + force_dot_t49;
+            let force_dot_t51 = 4.0 * force_dot_t47;
+            let force_dot_t52 = omega_5_excess_t1 + force_dot_t51;
+            let force_dot_t53 = 2.0 * force_dot_t52;
+            let force_dot_t54 = 4.0 * force_dot_t50;
+            let force_dot_t55 = force_dot_t53 + force_dot_t54;
+            let u_d_omega_t1 = switch_8 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
             let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
             let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
-            let force_dot_t47 = switch_8 * u_d_omega_t2;
-            let force_dot_t48 = 4.0 * force_dot_t47;
-            let force_dot_t49 = omega_5_excess_t1 + force_dot_t48;
-            let force_dot_t50 = 2.0 * force_dot_t49;
-            let force_dot_t51 = 2.0 * force_dot_t47;
-            let force_dot_t52 = 3.0 * omega_5_excess_t1;
-            let force_dot_t53 = force_dot_t51 + force_dot_t52;
-            let force_dot_t54 = 4.0 * force_dot_t53;
-            let force_dot_t55 = force_dot_t50 + force_dot_t54;
             let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
             let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0 <= 1.0 {
@@ -4384,445 +4383,432 @@ pub mod bounded_c5 {
             } else {
                 let switch_9 = e_v_0 - 1.0;
                 let omega_5_excess_t4 = switch_9 * switch_9;
+                let u_d_omega_t7 = switch_9 * omega_5_excess_t4;
+                let force_dot_t57 = switch_9 * u_d_omega_t7;
+                let force_dot_t58 = 2.0 * force_dot_t57;
                 let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
-                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
-                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_9 * omega_5_excess_t5;
-                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
-                let u_d_omega_t9 = switch_9 * omega_5_excess_t4;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
+                let force_dot_t59 = 3.0 * omega_5_excess_t5;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = 4.0 * force_dot_t57;
+                let force_dot_t62 = omega_5_excess_t5 + force_dot_t61;
+                let force_dot_t63 = 2.0 * force_dot_t62;
+                let force_dot_t64 = 4.0 * force_dot_t60;
+                let force_dot_t65 = force_dot_t63 + force_dot_t64;
+                let u_d_omega_t8 = switch_9 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
                 let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
                 let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
-                let force_dot_t57 = switch_9 * u_d_omega_t9;
-                let force_dot_t58 = 4.0 * force_dot_t57;
-                let force_dot_t59 = omega_5_excess_t5 + force_dot_t58;
-                let force_dot_t60 = 2.0 * force_dot_t59;
-                let force_dot_t61 = 2.0 * force_dot_t57;
-                let force_dot_t62 = 3.0 * omega_5_excess_t5;
-                let force_dot_t63 = force_dot_t61 + force_dot_t62;
-                let force_dot_t64 = 4.0 * force_dot_t63;
-                let force_dot_t65 = force_dot_t60 + force_dot_t64;
                 let force_dot_t66 = 0.001388888888888889 * force_dot_t65;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
                 (omega_5_excess_t7, u_d_omega_t13, force_dot_t66)
             };
             (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
         };
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t115, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.5113636363636364 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
-        } else {
-            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t27 = -0.5 - e_p_1;
-                let rise_t28 = 1.0 - rise_t27;
-                let rise_t29 = rise_t28 * rise_t28;
-                let rise_t30 = rise_t29 * rise_t29;
-                let rise_t31 = rise_t29 * rise_t30;
-                let rise_t32 = 7.0 * rise_t27;
-                let rise_t33 = 7.0 + rise_t32;
-                let rise_t34 = rise_t27 * rise_t33;
-                let rise_t35 = 4.5 + rise_t34;
-                let rise_t36 = rise_t27 * rise_t35;
-                let rise_t37 = 2.0 + rise_t36;
-                let rise_t38 = rise_t27 * rise_t37;
-                let rise_t39 = 0.5 + rise_t38;
-                let rise_t40 = rise_t31 * rise_t39;
-                let rise_3 = 1.0 - rise_t40;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t33 = rise_t28 * rise_t30;
-                let u_d_sigma_t34 = 2.0 * u_d_sigma_t33;
-                let u_d_sigma_t35 = rise_t28 * rise_t29;
-                let u_d_sigma_t36 = rise_t29 * u_d_sigma_t35;
-                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
-                let u_d_sigma_t38 = u_d_sigma_t34 + u_d_sigma_t37;
-                let u_d_sigma_t39 = rise_t39 * u_d_sigma_t38;
-                let u_d_sigma_t40 = -7.0 * rise_t27;
-                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t33;
-                let u_d_sigma_t42 = rise_t27 * u_d_sigma_t41;
-                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t35;
-                let u_d_sigma_t44 = rise_t27 * u_d_sigma_t43;
-                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t37;
-                let u_d_sigma_t46 = rise_t31 * u_d_sigma_t45;
-                let u_d_sigma_t47 = u_d_sigma_t39 + u_d_sigma_t46;
-                let rise_int_t42 = 0.5 * rise_t27;
-                let rise_int_t43 = 0.125 + rise_int_t42;
-                let rise_int_t44 = rise_t27 * rise_t27;
-                let rise_int_t45 = 0.5 * rise_int_t44;
-                let rise_int_t46 = rise_int_t43 + rise_int_t45;
-                let rise_int_t47 = rise_t27 * rise_int_t44;
-                let rise_int_t48 = rise_int_t44 * rise_int_t44;
-                let rise_int_t49 = rise_int_t47 * rise_int_t48;
-                let rise_int_t50 = -3.0 * rise_int_t49;
-                let rise_int_t51 = rise_int_t46 + rise_int_t50;
-                let rise_int_t52 = rise_int_t48 * rise_int_t48;
-                let rise_int_t53 = 7.5 * rise_int_t52;
-                let rise_int_t54 = rise_int_t51 + rise_int_t53;
-                let rise_int_t55 = rise_t27 * rise_int_t52;
-                let rise_int_t56 = -7.5 * rise_int_t55;
-                let rise_int_t57 = rise_int_t54 + rise_int_t56;
-                let rise_int_t58 = rise_int_t44 * rise_int_t52;
-                let rise_int_t59 = 3.5 * rise_int_t58;
-                let rise_int_t60 = rise_int_t57 + rise_int_t59;
-                let rise_int_t61 = rise_int_t47 * rise_int_t52;
-                let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
-                let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t69 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t70 = rise_t28 * u_d_sigma_t35;
-                let force_dot_t71 = 4.0 * force_dot_t70;
-                let force_dot_t72 = rise_t30 + force_dot_t71;
-                let force_dot_t73 = 2.0 * force_dot_t72;
-                let force_dot_t74 = 2.0 * force_dot_t70;
-                let force_dot_t75 = 3.0 * rise_t30;
-                let force_dot_t76 = force_dot_t74 + force_dot_t75;
-                let force_dot_t77 = 4.0 * force_dot_t76;
-                let force_dot_t78 = force_dot_t73 + force_dot_t77;
-                let force_dot_t79 = rise_t39 * force_dot_t78;
-                let force_dot_t80 = force_dot_t69 + force_dot_t79;
-                let force_dot_t81 = 14.0 * rise_t27;
-                let force_dot_t82 = force_dot_t81 - u_d_sigma_t41;
-                let force_dot_t83 = force_dot_t82 - u_d_sigma_t41;
-                let force_dot_t84 = rise_t27 * force_dot_t83;
-                let force_dot_t85 = force_dot_t84 - u_d_sigma_t43;
-                let force_dot_t86 = force_dot_t85 - u_d_sigma_t43;
-                let force_dot_t87 = rise_t31 * force_dot_t86;
-                let force_dot_t88 = force_dot_t69 + force_dot_t87;
-                let force_dot_t89 = force_dot_t80 + force_dot_t88;
-                let lyapunov_dot_t57 = -0.5 - rise_t27;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t27 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636363636364 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t89, lyapunov_dot_t83)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
-                    let sigma_int_t8 = e_p_1 * e_p_1;
-                    let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - switch_6;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t42 * rise_t43;
-                        let rise_t45 = 7.0 * switch_6;
-                        let rise_t46 = 7.0 + rise_t45;
-                        let rise_t47 = switch_6 * rise_t46;
-                        let rise_t48 = 4.5 + rise_t47;
-                        let rise_t49 = switch_6 * rise_t48;
-                        let rise_t50 = 2.0 + rise_t49;
-                        let rise_t51 = switch_6 * rise_t50;
-                        let rise_t52 = 0.5 + rise_t51;
-                        let rise_t53 = rise_t44 * rise_t52;
-                        let rise_4 = 1.0 - rise_t53;
-                        let u_d_sigma_t48 = rise_t41 * rise_t43;
-                        let u_d_sigma_t49 = -2.0 * u_d_sigma_t48;
-                        let u_d_sigma_t50 = rise_t41 * rise_t42;
-                        let u_d_sigma_t51 = rise_t42 * u_d_sigma_t50;
-                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
-                        let u_d_sigma_t53 = u_d_sigma_t49 + u_d_sigma_t52;
-                        let u_d_sigma_t54 = rise_t52 * u_d_sigma_t53;
-                        let u_d_sigma_t55 = rise_t45 + rise_t46;
-                        let u_d_sigma_t56 = switch_6 * u_d_sigma_t55;
-                        let u_d_sigma_t57 = rise_t48 + u_d_sigma_t56;
-                        let u_d_sigma_t58 = switch_6 * u_d_sigma_t57;
-                        let u_d_sigma_t59 = rise_t50 + u_d_sigma_t58;
-                        let u_d_sigma_t60 = rise_t44 * u_d_sigma_t59;
-                        let u_d_sigma_t61 = u_d_sigma_t54 + u_d_sigma_t60;
-                        let u_d_sigma_t62 = -u_d_sigma_t61;
-                        let rise_int_t63 = 0.5 * switch_6;
-                        let rise_int_t64 = 0.125 + rise_int_t63;
-                        let rise_int_t65 = switch_6 * switch_6;
-                        let rise_int_t66 = 0.5 * rise_int_t65;
-                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
-                        let rise_int_t68 = switch_6 * rise_int_t65;
-                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
-                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
-                        let rise_int_t71 = -3.0 * rise_int_t70;
-                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
-                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
-                        let rise_int_t74 = 7.5 * rise_int_t73;
-                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
-                        let rise_int_t76 = switch_6 * rise_int_t73;
-                        let rise_int_t77 = -7.5 * rise_int_t76;
-                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
-                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
-                        let rise_int_t80 = 3.5 * rise_int_t79;
-                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
-                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
-                        let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
-                        let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t90 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t91 = rise_t41 * u_d_sigma_t50;
-                        let force_dot_t92 = -4.0 * force_dot_t91;
-                        let force_dot_t93 = force_dot_t92 - rise_t43;
-                        let force_dot_t94 = -2.0 * force_dot_t93;
-                        let force_dot_t95 = -2.0 * force_dot_t91;
-                        let force_dot_t96 = -3.0 * rise_t43;
-                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-                        let force_dot_t98 = -4.0 * force_dot_t97;
-                        let force_dot_t99 = force_dot_t94 + force_dot_t98;
-                        let force_dot_t100 = rise_t52 * force_dot_t99;
-                        let force_dot_t101 = force_dot_t90 + force_dot_t100;
-                        let force_dot_t102 = 14.0 * switch_6;
-                        let force_dot_t103 = u_d_sigma_t55 + force_dot_t102;
-                        let force_dot_t104 = u_d_sigma_t55 + force_dot_t103;
-                        let force_dot_t105 = switch_6 * force_dot_t104;
-                        let force_dot_t106 = u_d_sigma_t57 + force_dot_t105;
-                        let force_dot_t107 = u_d_sigma_t57 + force_dot_t106;
-                        let force_dot_t108 = rise_t44 * force_dot_t107;
-                        let force_dot_t109 = force_dot_t90 + force_dot_t108;
-                        let force_dot_t110 = force_dot_t101 + force_dot_t109;
-                        let force_dot_t111 = -force_dot_t110;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
-                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
-                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
-                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
-                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
-                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_6 * rise_int_t70;
-                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
-                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
-                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
-                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
-                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
-                        let lyapunov_dot_t108 = -0.6363636363636364 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (rise_4, u_d_sigma_t62, rise_int_4, force_dot_t111, lyapunov_dot_t109)
-                    } else {
-                        let sigma_int_t10 = e_p_1 - 0.5113636363636364;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110)
-                };
-                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111)
-            };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112)
-        };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f64, f64, f64) = if e_v_1 < -1.0 {
-            let switch_14 = 1.0 + e_v_1;
-            let omega_5_excess_t9 = switch_14 * switch_14;
-            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
-            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
-            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
-            let u_d_omega_t16 = switch_14 * omega_5_excess_t10;
-            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
-            let u_d_omega_t18 = switch_14 * omega_5_excess_t9;
-            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
-            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
-            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
-            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
-            let force_dot_t116 = switch_14 * u_d_omega_t18;
-            let force_dot_t117 = 4.0 * force_dot_t116;
-            let force_dot_t118 = omega_5_excess_t10 + force_dot_t117;
-            let force_dot_t119 = 2.0 * force_dot_t118;
-            let force_dot_t120 = 2.0 * force_dot_t116;
-            let force_dot_t121 = 3.0 * omega_5_excess_t10;
-            let force_dot_t122 = force_dot_t120 + force_dot_t121;
-            let force_dot_t123 = 4.0 * force_dot_t122;
-            let force_dot_t124 = force_dot_t119 + force_dot_t123;
-            let force_dot_t125 = -0.001388888888888889 * force_dot_t124;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t125)
-        } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f64, f64, f64) = if e_v_1 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_15 = e_v_1 - 1.0;
-                let omega_5_excess_t13 = switch_15 * switch_15;
-                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
-                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
-                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
-                let u_d_omega_t23 = switch_15 * omega_5_excess_t14;
-                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
-                let u_d_omega_t25 = switch_15 * omega_5_excess_t13;
-                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
-                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
-                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
-                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
-                let force_dot_t126 = switch_15 * u_d_omega_t25;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = omega_5_excess_t14 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * omega_5_excess_t14;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = 0.001388888888888889 * force_dot_t134;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t135)
-            };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t136)
-        };
-        let u_omega_2 = e_v_1 + omega_5_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sin(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f64 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t171): (f64, f64) = if lyapunov_z < -1.5 {
+        let force_t0 = params.k * psi;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
+        let (sigma, force_dot_t102): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (sigma_t3, force_dot_t170): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t54 = -0.5 - lyapunov_z;
-                let rise_t55 = 1.0 - rise_t54;
-                let rise_t56 = rise_t55 * rise_t55;
-                let rise_t57 = rise_t56 * rise_t56;
-                let rise_t58 = rise_t56 * rise_t57;
-                let rise_t59 = 7.0 * rise_t54;
-                let rise_t60 = 7.0 + rise_t59;
-                let rise_t61 = rise_t54 * rise_t60;
-                let rise_t62 = 4.5 + rise_t61;
-                let rise_t63 = rise_t54 * rise_t62;
-                let rise_t64 = 2.0 + rise_t63;
-                let rise_t65 = rise_t54 * rise_t64;
-                let rise_t66 = 0.5 + rise_t65;
-                let rise_t67 = rise_t58 * rise_t66;
-                let rise_5 = 1.0 - rise_t67;
-                let sigma_t0 = -rise_5;
-                let force_dot_t138 = rise_t55 * rise_t57;
-                let force_dot_t139 = 2.0 * force_dot_t138;
-                let force_dot_t140 = rise_t55 * rise_t56;
-                let force_dot_t141 = rise_t56 * force_dot_t140;
-                let force_dot_t142 = 4.0 * force_dot_t141;
-                let force_dot_t143 = force_dot_t139 + force_dot_t142;
-                let force_dot_t144 = rise_t66 * force_dot_t143;
-                let force_dot_t145 = -7.0 * rise_t54;
-                let force_dot_t146 = force_dot_t145 - rise_t60;
-                let force_dot_t147 = rise_t54 * force_dot_t146;
-                let force_dot_t148 = force_dot_t147 - rise_t62;
-                let force_dot_t149 = rise_t54 * force_dot_t148;
-                let force_dot_t150 = force_dot_t149 - rise_t64;
-                let force_dot_t151 = rise_t58 * force_dot_t150;
-                let force_dot_t152 = force_dot_t144 + force_dot_t151;
-                (sigma_t0, force_dot_t152)
+            let (sigma_t3, force_dot_t101): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let force_dot_t69 = rise_t28 * rise_t30;
+                let force_dot_t70 = 2.0 * force_dot_t69;
+                let force_dot_t71 = rise_t28 * rise_t29;
+                let force_dot_t72 = rise_t29 * force_dot_t71;
+                let force_dot_t73 = 4.0 * force_dot_t72;
+                let force_dot_t74 = force_dot_t70 + force_dot_t73;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let force_dot_t75 = -7.0 * rise_t27;
+                let force_dot_t76 = force_dot_t75 - rise_t33;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let force_dot_t77 = rise_t27 * force_dot_t76;
+                let force_dot_t78 = force_dot_t77 - rise_t35;
+                let force_dot_t79 = rise_t27 * force_dot_t78;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let force_dot_t80 = force_dot_t79 - rise_t37;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let force_dot_t81 = rise_t39 * force_dot_t74;
+                let force_dot_t82 = rise_t31 * force_dot_t80;
+                let force_dot_t83 = force_dot_t81 + force_dot_t82;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                (sigma_t0, force_dot_t83)
             } else {
-                let (sigma_t2, force_dot_t169): (f64, f64) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, force_dot_t100): (f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0)
                 } else {
-                    let (sigma_t1, force_dot_t168): (f64, f64) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_dot_t99): (f64, f64) = if lyapunov_z <= 1.5 {
                         let switch_12 = lyapunov_z - 0.5;
-                        let rise_t68 = 1.0 - switch_12;
-                        let rise_t69 = rise_t68 * rise_t68;
-                        let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = rise_t69 * rise_t70;
-                        let rise_t72 = 7.0 * switch_12;
-                        let rise_t73 = 7.0 + rise_t72;
-                        let rise_t74 = switch_12 * rise_t73;
-                        let rise_t75 = 4.5 + rise_t74;
-                        let rise_t76 = switch_12 * rise_t75;
-                        let rise_t77 = 2.0 + rise_t76;
-                        let rise_t78 = switch_12 * rise_t77;
-                        let rise_t79 = 0.5 + rise_t78;
-                        let rise_t80 = rise_t71 * rise_t79;
-                        let rise_6 = 1.0 - rise_t80;
-                        let force_dot_t153 = rise_t68 * rise_t70;
-                        let force_dot_t154 = -2.0 * force_dot_t153;
-                        let force_dot_t155 = rise_t68 * rise_t69;
-                        let force_dot_t156 = rise_t69 * force_dot_t155;
-                        let force_dot_t157 = -4.0 * force_dot_t156;
-                        let force_dot_t158 = force_dot_t154 + force_dot_t157;
-                        let force_dot_t159 = rise_t79 * force_dot_t158;
-                        let force_dot_t160 = rise_t72 + rise_t73;
-                        let force_dot_t161 = switch_12 * force_dot_t160;
-                        let force_dot_t162 = rise_t75 + force_dot_t161;
-                        let force_dot_t163 = switch_12 * force_dot_t162;
-                        let force_dot_t164 = rise_t77 + force_dot_t163;
-                        let force_dot_t165 = rise_t71 * force_dot_t164;
-                        let force_dot_t166 = force_dot_t159 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        (rise_6, force_dot_t167)
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let force_dot_t84 = rise_t41 * rise_t43;
+                        let force_dot_t85 = -2.0 * force_dot_t84;
+                        let force_dot_t86 = rise_t41 * rise_t42;
+                        let force_dot_t87 = rise_t42 * force_dot_t86;
+                        let force_dot_t88 = -4.0 * force_dot_t87;
+                        let force_dot_t89 = force_dot_t85 + force_dot_t88;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let force_dot_t90 = rise_t45 + rise_t46;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let force_dot_t91 = switch_12 * force_dot_t90;
+                        let force_dot_t92 = rise_t48 + force_dot_t91;
+                        let force_dot_t93 = switch_12 * force_dot_t92;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let force_dot_t94 = rise_t50 + force_dot_t93;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let force_dot_t95 = rise_t52 * force_dot_t89;
+                        let force_dot_t96 = rise_t44 * force_dot_t94;
+                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let force_dot_t98 = -force_dot_t97;
+                        let rise_4 = 1.0 - rise_t53;
+                        (rise_4, force_dot_t98)
                     } else {
                         (1.0, 0.0)
                     };
-                    (sigma_t1, force_dot_t168)
+                    (sigma_t1, force_dot_t99)
                 };
-                (sigma_t2, force_dot_t169)
+                (sigma_t2, force_dot_t100)
             };
-            (sigma_t3, force_dot_t170)
+            (sigma_t3, force_dot_t101)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636363636364 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let force_dot_t103 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t104 = 2.0 * force_dot_t103;
+                let rise_t57 = rise_t56 * rise_t56;
+                let force_dot_t105 = 3.0 * rise_t57;
+                let force_dot_t106 = force_dot_t104 + force_dot_t105;
+                let force_dot_t107 = 4.0 * force_dot_t103;
+                let force_dot_t108 = rise_t57 + force_dot_t107;
+                let force_dot_t109 = 2.0 * force_dot_t108;
+                let force_dot_t110 = 4.0 * force_dot_t106;
+                let force_dot_t111 = force_dot_t109 + force_dot_t110;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let force_dot_t112 = 14.0 * rise_t54;
+                let force_dot_t113 = force_dot_t112 - u_d_sigma_t40;
+                let force_dot_t114 = force_dot_t113 - u_d_sigma_t40;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let force_dot_t115 = rise_t54 * force_dot_t114;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t42;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t42;
+                let force_dot_t118 = rise_t58 * force_dot_t117;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let force_dot_t119 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t120 = force_dot_t119 + force_dot_t118;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let force_dot_t121 = rise_t66 * force_dot_t111;
+                let force_dot_t122 = force_dot_t119 + force_dot_t121;
+                let force_dot_t123 = force_dot_t122 + force_dot_t120;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = rise_t54 * rise_t54;
+                let rise_int_t43 = rise_int_t42 * rise_int_t42;
+                let lyapunov_dot_t57 = rise_int_t42 * rise_int_t43;
+                let lyapunov_dot_t58 = -3.0 * lyapunov_dot_t57;
+                let rise_int_t44 = rise_t54 * rise_int_t42;
+                let lyapunov_dot_t59 = rise_int_t44 * rise_int_t44;
+                let lyapunov_dot_t60 = -4.0 * lyapunov_dot_t59;
+                let lyapunov_dot_t61 = lyapunov_dot_t58 + lyapunov_dot_t60;
+                let lyapunov_dot_t62 = -3.0 * lyapunov_dot_t61;
+                let lyapunov_dot_t63 = -0.5 - rise_t54;
+                let lyapunov_dot_t64 = lyapunov_dot_t63 + lyapunov_dot_t62;
+                let rise_int_t45 = rise_int_t44 * rise_int_t43;
+                let lyapunov_dot_t65 = -60.0 * rise_int_t45;
+                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = rise_t54 * rise_int_t45;
+                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
+                let rise_int_t46 = rise_int_t43 * rise_int_t43;
+                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t46;
+                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
+                let lyapunov_dot_t72 = rise_int_t42 * rise_int_t45;
+                let lyapunov_dot_t73 = -8.0 * lyapunov_dot_t72;
+                let rise_int_t47 = rise_t54 * rise_int_t46;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t47;
+                let lyapunov_dot_t75 = lyapunov_dot_t74 + lyapunov_dot_t73;
+                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = rise_int_t44 * rise_int_t45;
+                let lyapunov_dot_t79 = -8.0 * lyapunov_dot_t78;
+                let rise_int_t48 = rise_int_t42 * rise_int_t46;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t48;
+                let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t79;
+                let lyapunov_dot_t82 = -0.6363636363636364 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
+                let rise_int_t49 = 0.5 * rise_t54;
+                let rise_int_t50 = 0.125 + rise_int_t49;
+                let rise_int_t51 = 0.5 * rise_int_t42;
+                let rise_int_t52 = rise_int_t50 + rise_int_t51;
+                let rise_int_t53 = -3.0 * rise_int_t45;
+                let rise_int_t54 = rise_int_t52 + rise_int_t53;
+                let rise_int_t55 = 7.5 * rise_int_t46;
+                let rise_int_t56 = rise_int_t54 + rise_int_t55;
+                let rise_int_t57 = -7.5 * rise_int_t47;
+                let rise_int_t58 = rise_int_t56 + rise_int_t57;
+                let rise_int_t59 = 3.5 * rise_int_t48;
+                let rise_int_t60 = rise_int_t58 + rise_int_t59;
+                let rise_int_t61 = rise_int_t44 * rise_int_t46;
+                let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123, lyapunov_dot_t83)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let force_dot_t124 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t125 = -2.0 * force_dot_t124;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let force_dot_t126 = -3.0 * rise_t70;
+                        let force_dot_t127 = force_dot_t125 + force_dot_t126;
+                        let force_dot_t128 = -4.0 * force_dot_t124;
+                        let force_dot_t129 = force_dot_t128 - rise_t70;
+                        let force_dot_t130 = -2.0 * force_dot_t129;
+                        let force_dot_t131 = -4.0 * force_dot_t127;
+                        let force_dot_t132 = force_dot_t130 + force_dot_t131;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let force_dot_t133 = 14.0 * switch_6;
+                        let force_dot_t134 = u_d_sigma_t54 + force_dot_t133;
+                        let force_dot_t135 = u_d_sigma_t54 + force_dot_t134;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let force_dot_t136 = switch_6 * force_dot_t135;
+                        let force_dot_t137 = u_d_sigma_t56 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t56 + force_dot_t137;
+                        let force_dot_t139 = rise_t71 * force_dot_t138;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let force_dot_t140 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t141 = force_dot_t140 + force_dot_t139;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let force_dot_t142 = rise_t79 * force_dot_t132;
+                        let force_dot_t143 = force_dot_t140 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t143 + force_dot_t141;
+                        let rise_int_t63 = switch_6 * switch_6;
+                        let rise_int_t64 = rise_int_t63 * rise_int_t63;
+                        let lyapunov_dot_t84 = rise_int_t63 * rise_int_t64;
+                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
+                        let rise_int_t65 = switch_6 * rise_int_t63;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t65;
+                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
+                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
+                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
+                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
+                        let rise_int_t66 = rise_int_t65 * rise_int_t64;
+                        let lyapunov_dot_t91 = 60.0 * rise_int_t66;
+                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
+                        let lyapunov_dot_t93 = switch_6 * rise_int_t66;
+                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
+                        let rise_int_t67 = rise_int_t64 * rise_int_t64;
+                        let lyapunov_dot_t95 = rise_int_t67 + lyapunov_dot_t94;
+                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
+                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
+                        let lyapunov_dot_t98 = rise_int_t63 * rise_int_t66;
+                        let lyapunov_dot_t99 = 8.0 * lyapunov_dot_t98;
+                        let rise_int_t68 = switch_6 * rise_int_t67;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t68;
+                        let lyapunov_dot_t101 = lyapunov_dot_t100 + lyapunov_dot_t99;
+                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = rise_int_t65 * rise_int_t66;
+                        let lyapunov_dot_t105 = 8.0 * lyapunov_dot_t104;
+                        let rise_int_t69 = rise_int_t63 * rise_int_t67;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t69;
+                        let lyapunov_dot_t107 = lyapunov_dot_t106 + lyapunov_dot_t105;
+                        let lyapunov_dot_t108 = -0.6363636363636364 * lyapunov_dot_t107;
+                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let rise_int_t70 = 0.5 * switch_6;
+                        let rise_int_t71 = 0.125 + rise_int_t70;
+                        let rise_int_t72 = 0.5 * rise_int_t63;
+                        let rise_int_t73 = rise_int_t71 + rise_int_t72;
+                        let rise_int_t74 = -3.0 * rise_int_t66;
+                        let rise_int_t75 = rise_int_t73 + rise_int_t74;
+                        let rise_int_t76 = 7.5 * rise_int_t67;
+                        let rise_int_t77 = rise_int_t75 + rise_int_t76;
+                        let rise_int_t78 = -7.5 * rise_int_t68;
+                        let rise_int_t79 = rise_int_t77 + rise_int_t78;
+                        let rise_int_t80 = 3.5 * rise_int_t69;
+                        let rise_int_t81 = rise_int_t79 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t65 * rise_int_t67;
+                        let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let force_dot_t145 = -force_dot_t144;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_6 = 1.0 - rise_t80;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145, lyapunov_dot_t109)
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5113636363636364;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110)
+                };
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111)
+            };
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112)
+        };
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_1 < -1.0 {
+            let switch_14 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_14 * switch_14;
+            let u_d_omega_t16 = switch_14 * omega_5_excess_t9;
+            let force_dot_t150 = switch_14 * u_d_omega_t16;
+            let force_dot_t151 = 2.0 * force_dot_t150;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let force_dot_t152 = 3.0 * omega_5_excess_t10;
+            let force_dot_t153 = force_dot_t151 + force_dot_t152;
+            let force_dot_t154 = 4.0 * force_dot_t150;
+            let force_dot_t155 = omega_5_excess_t10 + force_dot_t154;
+            let force_dot_t156 = 2.0 * force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t153;
+            let force_dot_t158 = force_dot_t156 + force_dot_t157;
+            let u_d_omega_t17 = switch_14 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
+            let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_15 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_15 * switch_15;
+                let u_d_omega_t23 = switch_15 * omega_5_excess_t13;
+                let force_dot_t160 = switch_15 * u_d_omega_t23;
+                let force_dot_t161 = 2.0 * force_dot_t160;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let force_dot_t162 = 3.0 * omega_5_excess_t14;
+                let force_dot_t163 = force_dot_t161 + force_dot_t162;
+                let force_dot_t164 = 4.0 * force_dot_t160;
+                let force_dot_t165 = omega_5_excess_t14 + force_dot_t164;
+                let force_dot_t166 = 2.0 * force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t163;
+                let force_dot_t168 = force_dot_t166 + force_dot_t167;
+                let u_d_omega_t24 = switch_15 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
+                let force_dot_t169 = 0.001388888888888889 * force_dot_t168;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f64 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t11 = params.k * psi_2;
-        let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t8 = params.k * psi_2;
+        let force_t9 = u_sigma_2 * force_t8;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t9 * force_t10;
         let (sigma_2, force_dot_t205): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -4831,33 +4817,33 @@ pub mod bounded_c5 {
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
                 let rise_t84 = rise_t83 * rise_t83;
-                let rise_t85 = rise_t83 * rise_t84;
-                let rise_t86 = 7.0 * rise_t81;
-                let rise_t87 = 7.0 + rise_t86;
-                let rise_t88 = rise_t81 * rise_t87;
-                let rise_t89 = 4.5 + rise_t88;
-                let rise_t90 = rise_t81 * rise_t89;
-                let rise_t91 = 2.0 + rise_t90;
-                let rise_t92 = rise_t81 * rise_t91;
-                let rise_t93 = 0.5 + rise_t92;
-                let rise_t94 = rise_t85 * rise_t93;
-                let rise_7 = 1.0 - rise_t94;
-                let sigma_t4 = -rise_7;
                 let force_dot_t172 = rise_t82 * rise_t84;
                 let force_dot_t173 = 2.0 * force_dot_t172;
                 let force_dot_t174 = rise_t82 * rise_t83;
                 let force_dot_t175 = rise_t83 * force_dot_t174;
                 let force_dot_t176 = 4.0 * force_dot_t175;
                 let force_dot_t177 = force_dot_t173 + force_dot_t176;
-                let force_dot_t178 = rise_t93 * force_dot_t177;
-                let force_dot_t179 = -7.0 * rise_t81;
-                let force_dot_t180 = force_dot_t179 - rise_t87;
-                let force_dot_t181 = rise_t81 * force_dot_t180;
-                let force_dot_t182 = force_dot_t181 - rise_t89;
-                let force_dot_t183 = rise_t81 * force_dot_t182;
-                let force_dot_t184 = force_dot_t183 - rise_t91;
-                let force_dot_t185 = rise_t85 * force_dot_t184;
-                let force_dot_t186 = force_dot_t178 + force_dot_t185;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let force_dot_t178 = -7.0 * rise_t81;
+                let force_dot_t179 = force_dot_t178 - rise_t87;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let force_dot_t180 = rise_t81 * force_dot_t179;
+                let force_dot_t181 = force_dot_t180 - rise_t89;
+                let force_dot_t182 = rise_t81 * force_dot_t181;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let force_dot_t183 = force_dot_t182 - rise_t91;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let force_dot_t184 = rise_t93 * force_dot_t177;
+                let force_dot_t185 = rise_t85 * force_dot_t183;
+                let force_dot_t186 = force_dot_t184 + force_dot_t185;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
                 (sigma_t4, force_dot_t186)
             } else {
                 let (sigma_t6, force_dot_t203): (f64, f64) = if lyapunov_z_2 <= 0.5 {
@@ -4868,32 +4854,32 @@ pub mod bounded_c5 {
                         let rise_t95 = 1.0 - switch_18;
                         let rise_t96 = rise_t95 * rise_t95;
                         let rise_t97 = rise_t96 * rise_t96;
-                        let rise_t98 = rise_t96 * rise_t97;
-                        let rise_t99 = 7.0 * switch_18;
-                        let rise_t100 = 7.0 + rise_t99;
-                        let rise_t101 = switch_18 * rise_t100;
-                        let rise_t102 = 4.5 + rise_t101;
-                        let rise_t103 = switch_18 * rise_t102;
-                        let rise_t104 = 2.0 + rise_t103;
-                        let rise_t105 = switch_18 * rise_t104;
-                        let rise_t106 = 0.5 + rise_t105;
-                        let rise_t107 = rise_t98 * rise_t106;
-                        let rise_8 = 1.0 - rise_t107;
                         let force_dot_t187 = rise_t95 * rise_t97;
                         let force_dot_t188 = -2.0 * force_dot_t187;
                         let force_dot_t189 = rise_t95 * rise_t96;
                         let force_dot_t190 = rise_t96 * force_dot_t189;
                         let force_dot_t191 = -4.0 * force_dot_t190;
                         let force_dot_t192 = force_dot_t188 + force_dot_t191;
-                        let force_dot_t193 = rise_t106 * force_dot_t192;
-                        let force_dot_t194 = rise_t99 + rise_t100;
-                        let force_dot_t195 = switch_18 * force_dot_t194;
-                        let force_dot_t196 = rise_t102 + force_dot_t195;
-                        let force_dot_t197 = switch_18 * force_dot_t196;
-                        let force_dot_t198 = rise_t104 + force_dot_t197;
-                        let force_dot_t199 = rise_t98 * force_dot_t198;
-                        let force_dot_t200 = force_dot_t193 + force_dot_t199;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_18;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let force_dot_t193 = rise_t99 + rise_t100;
+                        let rise_t101 = switch_18 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let force_dot_t194 = switch_18 * force_dot_t193;
+                        let force_dot_t195 = rise_t102 + force_dot_t194;
+                        let force_dot_t196 = switch_18 * force_dot_t195;
+                        let rise_t103 = switch_18 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let force_dot_t197 = rise_t104 + force_dot_t196;
+                        let rise_t105 = switch_18 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let force_dot_t198 = rise_t106 * force_dot_t192;
+                        let force_dot_t199 = rise_t98 * force_dot_t197;
+                        let force_dot_t200 = force_dot_t198 + force_dot_t199;
+                        let rise_t107 = rise_t98 * rise_t106;
                         let force_dot_t201 = -force_dot_t200;
+                        let rise_8 = 1.0 - rise_t107;
                         (rise_8, force_dot_t201)
                     } else {
                         (1.0, 0.0)
@@ -4904,167 +4890,181 @@ pub mod bounded_c5 {
             };
             (sigma_t7, force_dot_t204)
         };
-        let force_t14 = sigma_2 + force_t13;
-        let force_t15 = force_t14 + force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t10 * force_t13;
+        let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sin(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cos(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t206 = r_1 * thrust;
+        let force_dot_t207 = force_dot_t206 - params.g;
+        let force_dot_t208 = force_dot_t207 - p_star[2][1];
+        let force_dot_t209 = u_d_omega_t31 * force_dot_t208;
+        let force_dot_t219: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t210 = psi_t6 * psi_t6;
+            let force_dot_t211 = force_t13 + force_dot_t208;
+            let force_dot_t212 = force_dot_t210 * force_dot_t211;
+            let force_dot_t213 = omega_5_excess_2 * force_dot_t212;
+            let force_dot_t214 = psi_t6 * force_dot_t209;
+            let force_dot_t215 = force_dot_t214 - force_dot_t213;
+            let force_dot_t216 = psi_t9 * psi_t9;
+            let force_dot_t217 = force_dot_t216 * force_dot_t215;
+            let force_dot_t218 = -force_dot_t217;
+            force_dot_t218
+        };
+        let force_dot_t220 = thrust_t0 * thrust;
+        let force_dot_t221 = p_star[2][0] + force_dot_t220;
+        let force_dot_t222 = u_d_omega_t15 * force_dot_t221;
+        let force_dot_t231: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t223 = psi_t1 * psi_t1;
+            let force_dot_t224 = force_t5 - force_dot_t221;
+            let force_dot_t225 = force_dot_t223 * force_dot_t224;
+            let force_dot_t226 = omega_5_excess * force_dot_t225;
+            let force_dot_t227 = psi_t1 * force_dot_t222;
+            let force_dot_t228 = force_dot_t227 + force_dot_t226;
+            let force_dot_t229 = psi_t4 * psi_t4;
+            let force_dot_t230 = force_dot_t229 * force_dot_t228;
+            force_dot_t230
+        };
+        let force_dot_t232 = params.k * force_dot_t231;
+        let force_dot_t233 = u_sigma * force_dot_t232;
+        let force_dot_t234 = force_t0 * force_t5;
+        let force_dot_t235 = force_dot_t234 + force_dot_t233;
+        let force_dot_t236 = force_dot_t68 * force_dot_t221;
+        let force_dot_t237 = force_t2 * force_t2;
+        let force_dot_t238 = force_dot_t237 * force_dot_t236;
+        let force_dot_t239 = force_t2 * force_dot_t235;
+        let force_dot_t240 = force_t1 * force_dot_t238;
+        let force_dot_t241 = force_dot_t239 + force_dot_t240;
+        let force_dot_t242 = force_dot_t221 + force_dot_t222;
+        let force_dot_t243 = force_t5 - force_dot_t242;
+        let force_dot_t244 = force_dot_t102 * force_dot_t243;
+        let force_dot_t245 = force_dot_t244 + force_dot_t241;
+        let force_dot_t246 = force_t5 * force_dot_t238;
+        let force_dot_t247 = u_d_sigma * force_dot_t221;
+        let force_dot_t248 = e_v_0 * force_dot_t46;
+        let force_dot_t249 = e_v_0 * force_dot_t248;
+        let force_dot_t250 = force_dot_t249 - force_dot_t247;
+        let force_dot_t251 = force_t2 * force_dot_t250;
+        let force_dot_t252 = force_dot_t246 + force_dot_t251;
+        let force_dot_t253 = force_dot_t245 + force_dot_t252;
+        let force_dot_t254 = params.k * force_dot_t219;
+        let force_dot_t255 = u_sigma_2 * force_dot_t254;
+        let force_dot_t256 = force_t8 * force_t13;
+        let force_dot_t257 = force_dot_t256 + force_dot_t255;
+        let force_dot_t258 = force_dot_t171 * force_dot_t208;
+        let force_dot_t259 = force_t10 * force_t10;
+        let force_dot_t260 = force_dot_t259 * force_dot_t258;
+        let force_dot_t261 = force_t10 * force_dot_t257;
+        let force_dot_t262 = force_t9 * force_dot_t260;
+        let force_dot_t263 = force_dot_t261 - force_dot_t262;
+        let force_dot_t264 = force_dot_t208 + force_dot_t209;
+        let force_dot_t265 = force_t13 + force_dot_t264;
+        let force_dot_t266 = force_dot_t205 * force_dot_t265;
+        let force_dot_t267 = force_dot_t266 + force_dot_t263;
+        let force_dot_t268 = force_t13 * force_dot_t260;
+        let force_dot_t269 = u_d_sigma_2 * force_dot_t208;
+        let force_dot_t270 = e_v_1 * force_dot_t149;
+        let force_dot_t271 = e_v_1 * force_dot_t270;
+        let force_dot_t272 = force_dot_t271 + force_dot_t269;
+        let force_dot_t273 = force_t10 * force_dot_t272;
+        let force_dot_t274 = force_dot_t273 - force_dot_t268;
+        let force_dot_t275 = force_dot_t267 + force_dot_t274;
+        let force_dot_1 = p_star[3][1] - force_dot_t275;
+        let force_dot_0 = p_star[3][0] - force_dot_t253;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrt(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cos(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t114 = r_1 * omega;
+        let lyapunov_dot_t115 = r_star_0 * lyapunov_dot_t114;
+        let lyapunov_dot_t116 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t117 = lyapunov_dot_t115 + lyapunov_dot_t116;
+        let lyapunov_dot_t118 = thrust_t0 * omega;
+        let lyapunov_dot_t119 = r_star_1 * lyapunov_dot_t118;
+        let lyapunov_dot_t120 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t121 = lyapunov_dot_t120 - lyapunov_dot_t119;
+        let lyapunov_dot_t122 = lyapunov_dot_t121 - lyapunov_dot_t117;
+        let lyapunov_dot_t123 = lyapunov_z * force_dot_t243;
+        let lyapunov_dot_t124 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t125 = params.k * lyapunov_dot_t124;
+        let lyapunov_dot_t126 = lyapunov_dot_t125 + lyapunov_dot_t123;
+        let lyapunov_dot_t127 = lyapunov_z_2 * force_dot_t265;
+        let lyapunov_dot_t128 = e_v_1 * lyapunov_dot_t113;
+        let lyapunov_dot_t129 = params.k * lyapunov_dot_t128;
+        let lyapunov_dot_t130 = lyapunov_dot_t129 + lyapunov_dot_t127;
+        let lyapunov_dot_t131 = lyapunov_dot_t126 + lyapunov_dot_t130;
+        let lyapunov_dot_t132 = params.w * lyapunov_dot_t122;
+        let lyapunov_dot = lyapunov_dot_t131 - lyapunov_dot_t132;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = lyapunov_z * lyapunov_z;
+        let lyapunov_t4 = 0.5 * lyapunov_t3;
+        let lyapunov_t5 = params.k * sigma_int;
+        let lyapunov = lyapunov_t5 + lyapunov_t4;
+        let lyapunov_t6 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 1.0 - lyapunov_t2;
         let lyapunov_t10 = params.w * lyapunov_t9;
         let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t114 = e_v_0 * lyapunov_dot_t56;
-        let lyapunov_dot_t115 = params.k * lyapunov_dot_t114;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t206 = thrust_t0 * thrust;
-        let force_dot_t207 = p_star[2][0] + force_dot_t206;
-        let force_dot_t208 = u_d_omega_t15 * force_dot_t207;
-        let force_dot_t209 = force_dot_t207 + force_dot_t208;
-        let force_dot_t210 = force_t1 - force_dot_t209;
-        let lyapunov_dot_t116 = lyapunov_z * force_dot_t210;
-        let lyapunov_dot_t117 = lyapunov_dot_t115 + lyapunov_dot_t116;
-        let lyapunov_dot_t118 = e_v_1 * lyapunov_dot_t113;
-        let lyapunov_dot_t119 = params.k * lyapunov_dot_t118;
-        let force_dot_t211 = r_1 * thrust;
-        let force_dot_t212 = force_dot_t211 - params.g;
-        let force_dot_t213 = force_dot_t212 - p_star[2][1];
-        let force_dot_t214 = u_d_omega_t31 * force_dot_t213;
-        let force_dot_t215 = force_dot_t213 + force_dot_t214;
-        let force_dot_t216 = force_t9 + force_dot_t215;
-        let lyapunov_dot_t120 = lyapunov_z_2 * force_dot_t216;
-        let lyapunov_dot_t121 = lyapunov_dot_t119 + lyapunov_dot_t120;
-        let lyapunov_dot_t122 = lyapunov_dot_t117 + lyapunov_dot_t121;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t217 = force_dot_t205 * force_dot_t216;
-        let force_dot_t218 = force_t11 * force_t9;
-        let force_dot_t228: f64 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t219 = psi_t9 * psi_t9;
-            let force_dot_t220 = psi_t6 * force_dot_t214;
-            let force_dot_t221 = psi_t6 * psi_t6;
-            let force_dot_t222 = force_t9 + force_dot_t213;
-            let force_dot_t223 = force_dot_t221 * force_dot_t222;
-            let force_dot_t224 = omega_5_excess_2 * force_dot_t223;
-            let force_dot_t225 = force_dot_t220 - force_dot_t224;
-            let force_dot_t226 = force_dot_t219 * force_dot_t225;
-            let force_dot_t227 = -force_dot_t226;
-            force_dot_t227
-        };
-        let force_dot_t229 = params.k * force_dot_t228;
-        let force_dot_t230 = u_sigma_2 * force_dot_t229;
-        let force_dot_t231 = force_dot_t218 + force_dot_t230;
-        let force_dot_t232 = force_t8 * force_dot_t231;
-        let force_dot_t233 = force_t8 * force_t8;
-        let force_dot_t234 = force_dot_t137 * force_dot_t213;
-        let force_dot_t235 = force_dot_t233 * force_dot_t234;
-        let force_dot_t236 = force_t12 * force_dot_t235;
-        let force_dot_t237 = force_dot_t232 - force_dot_t236;
-        let force_dot_t238 = force_dot_t217 + force_dot_t237;
-        let force_dot_t239 = force_t9 * force_dot_t235;
-        let force_dot_t240 = e_v_1 * force_dot_t115;
-        let force_dot_t241 = e_v_1 * force_dot_t240;
-        let force_dot_t242 = u_d_sigma_2 * force_dot_t213;
-        let force_dot_t243 = force_dot_t241 + force_dot_t242;
-        let force_dot_t244 = force_t8 * force_dot_t243;
-        let force_dot_t245 = force_dot_t244 - force_dot_t239;
-        let force_dot_t246 = force_dot_t238 + force_dot_t245;
-        let force_dot_1 = p_star[3][1] - force_dot_t246;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t247 = force_dot_t171 * force_dot_t210;
-        let force_dot_t248 = force_t3 * force_t1;
-        let force_dot_t257: f64 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t249 = psi_t4 * psi_t4;
-            let force_dot_t250 = psi_t1 * force_dot_t208;
-            let force_dot_t251 = psi_t1 * psi_t1;
-            let force_dot_t252 = force_t1 - force_dot_t207;
-            let force_dot_t253 = force_dot_t251 * force_dot_t252;
-            let force_dot_t254 = omega_5_excess * force_dot_t253;
-            let force_dot_t255 = force_dot_t250 + force_dot_t254;
-            let force_dot_t256 = force_dot_t249 * force_dot_t255;
-            force_dot_t256
-        };
-        let force_dot_t258 = params.k * force_dot_t257;
-        let force_dot_t259 = u_sigma * force_dot_t258;
-        let force_dot_t260 = force_dot_t248 + force_dot_t259;
-        let force_dot_t261 = force_t0 * force_dot_t260;
-        let force_dot_t262 = force_t0 * force_t0;
-        let force_dot_t263 = force_dot_t68 * force_dot_t207;
-        let force_dot_t264 = force_dot_t262 * force_dot_t263;
-        let force_dot_t265 = force_t4 * force_dot_t264;
-        let force_dot_t266 = force_dot_t261 + force_dot_t265;
-        let force_dot_t267 = force_dot_t247 + force_dot_t266;
-        let force_dot_t268 = force_t1 * force_dot_t264;
-        let force_dot_t269 = e_v_0 * force_dot_t46;
-        let force_dot_t270 = e_v_0 * force_dot_t269;
-        let force_dot_t271 = u_d_sigma * force_dot_t207;
-        let force_dot_t272 = force_dot_t270 - force_dot_t271;
-        let force_dot_t273 = force_t0 * force_dot_t272;
-        let force_dot_t274 = force_dot_t268 + force_dot_t273;
-        let force_dot_t275 = force_dot_t267 + force_dot_t274;
-        let force_dot_0 = p_star[3][0] - force_dot_t275;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t123 = r_1 * omega;
-        let lyapunov_dot_t124 = r_star_0 * lyapunov_dot_t123;
-        let lyapunov_dot_t125 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t126 = lyapunov_dot_t124 + lyapunov_dot_t125;
-        let lyapunov_dot_t127 = thrust_t0 * omega;
-        let lyapunov_dot_t128 = r_star_1 * lyapunov_dot_t127;
-        let lyapunov_dot_t129 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t130 = lyapunov_dot_t129 - lyapunov_dot_t128;
-        let lyapunov_dot_t131 = lyapunov_dot_t130 - lyapunov_dot_t126;
-        let lyapunov_dot_t132 = params.w * lyapunov_dot_t131;
-        let lyapunov_dot = lyapunov_dot_t122 - lyapunov_dot_t132;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],
@@ -5094,104 +5094,104 @@ pub mod bounded_c5 {
                 let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let force_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t1 = 2.0 * force_dot_t0;
                 let rise_t3 = rise_t2 * rise_t2;
+                let force_dot_t2 = 3.0 * rise_t3;
+                let force_dot_t3 = force_dot_t1 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t0;
+                let force_dot_t5 = rise_t3 + force_dot_t4;
+                let force_dot_t6 = 2.0 * force_dot_t5;
+                let force_dot_t7 = 4.0 * force_dot_t3;
+                let force_dot_t8 = force_dot_t6 + force_dot_t7;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
                 let rise_t4 = rise_t2 * rise_t3;
                 let rise_t5 = 7.0 * rise_t0;
                 let rise_t6 = 7.0 + rise_t5;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let force_dot_t9 = 14.0 * rise_t0;
+                let force_dot_t10 = force_dot_t9 - u_d_sigma_t7;
+                let force_dot_t11 = force_dot_t10 - u_d_sigma_t7;
                 let rise_t7 = rise_t0 * rise_t6;
                 let rise_t8 = 4.5 + rise_t7;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let force_dot_t12 = rise_t0 * force_dot_t11;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t9;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t9;
+                let force_dot_t15 = rise_t4 * force_dot_t14;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
                 let rise_t9 = rise_t0 * rise_t8;
                 let rise_t10 = 2.0 + rise_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let force_dot_t16 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t17 = force_dot_t16 + force_dot_t15;
                 let rise_t11 = rise_t0 * rise_t10;
                 let rise_t12 = 0.5 + rise_t11;
+                let force_dot_t18 = rise_t12 * force_dot_t8;
+                let force_dot_t19 = force_dot_t16 + force_dot_t18;
+                let force_dot_t20 = force_dot_t19 + force_dot_t17;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = rise_t0 * rise_t0;
+                let rise_int_t1 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t0 = rise_int_t0 * rise_int_t1;
+                let lyapunov_dot_t1 = -3.0 * lyapunov_dot_t0;
+                let rise_int_t2 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t2 = rise_int_t2 * rise_int_t2;
+                let lyapunov_dot_t3 = -4.0 * lyapunov_dot_t2;
+                let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
+                let lyapunov_dot_t5 = -3.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -0.5 - rise_t0;
+                let lyapunov_dot_t7 = lyapunov_dot_t6 + lyapunov_dot_t5;
+                let rise_int_t3 = rise_int_t2 * rise_int_t1;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t3;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t3;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let rise_int_t4 = rise_int_t1 * rise_int_t1;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t4;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = rise_int_t0 * rise_int_t3;
+                let lyapunov_dot_t16 = -8.0 * lyapunov_dot_t15;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let lyapunov_dot_t17 = -2.0 * rise_int_t5;
+                let lyapunov_dot_t18 = lyapunov_dot_t17 + lyapunov_dot_t16;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = rise_int_t2 * rise_int_t3;
+                let lyapunov_dot_t22 = -8.0 * lyapunov_dot_t21;
+                let rise_int_t6 = rise_int_t0 * rise_int_t4;
+                let lyapunov_dot_t23 = -3.0 * rise_int_t6;
+                let lyapunov_dot_t24 = lyapunov_dot_t23 + lyapunov_dot_t22;
+                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                let rise_int_t7 = 0.5 * rise_t0;
+                let rise_int_t8 = 0.125 + rise_int_t7;
+                let rise_int_t9 = 0.5 * rise_int_t0;
+                let rise_int_t10 = rise_int_t8 + rise_int_t9;
+                let rise_int_t11 = -3.0 * rise_int_t3;
+                let rise_int_t12 = rise_int_t10 + rise_int_t11;
+                let rise_int_t13 = 7.5 * rise_int_t4;
+                let rise_int_t14 = rise_int_t12 + rise_int_t13;
+                let rise_int_t15 = -7.5 * rise_int_t5;
+                let rise_int_t16 = rise_int_t14 + rise_int_t15;
+                let rise_int_t17 = 3.5 * rise_int_t6;
+                let rise_int_t18 = rise_int_t16 + rise_int_t17;
+                let rise_int_t19 = rise_int_t2 * rise_int_t4;
+                let rise_int_t20 = -0.6363636 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
                 let rise_t13 = rise_t4 * rise_t12;
                 let rise = 1.0 - rise_t13;
                 let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t3;
-                let u_d_sigma_t1 = 2.0 * u_d_sigma_t0;
-                let u_d_sigma_t2 = rise_t1 * rise_t2;
-                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t2;
-                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = u_d_sigma_t1 + u_d_sigma_t4;
-                let u_d_sigma_t6 = rise_t12 * u_d_sigma_t5;
-                let u_d_sigma_t7 = -7.0 * rise_t0;
-                let u_d_sigma_t8 = u_d_sigma_t7 - rise_t6;
-                let u_d_sigma_t9 = rise_t0 * u_d_sigma_t8;
-                let u_d_sigma_t10 = u_d_sigma_t9 - rise_t8;
-                let u_d_sigma_t11 = rise_t0 * u_d_sigma_t10;
-                let u_d_sigma_t12 = u_d_sigma_t11 - rise_t10;
-                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t12;
-                let u_d_sigma_t14 = u_d_sigma_t6 + u_d_sigma_t13;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = rise_t0 * rise_t0;
-                let rise_int_t3 = 0.5 * rise_int_t2;
-                let rise_int_t4 = rise_int_t1 + rise_int_t3;
-                let rise_int_t5 = rise_t0 * rise_int_t2;
-                let rise_int_t6 = rise_int_t2 * rise_int_t2;
-                let rise_int_t7 = rise_int_t5 * rise_int_t6;
-                let rise_int_t8 = -3.0 * rise_int_t7;
-                let rise_int_t9 = rise_int_t4 + rise_int_t8;
-                let rise_int_t10 = rise_int_t6 * rise_int_t6;
-                let rise_int_t11 = 7.5 * rise_int_t10;
-                let rise_int_t12 = rise_int_t9 + rise_int_t11;
-                let rise_int_t13 = rise_t0 * rise_int_t10;
-                let rise_int_t14 = -7.5 * rise_int_t13;
-                let rise_int_t15 = rise_int_t12 + rise_int_t14;
-                let rise_int_t16 = rise_int_t2 * rise_int_t10;
-                let rise_int_t17 = 3.5 * rise_int_t16;
-                let rise_int_t18 = rise_int_t15 + rise_int_t17;
-                let rise_int_t19 = rise_int_t5 * rise_int_t10;
-                let rise_int_t20 = -0.6363636 * rise_int_t19;
-                let rise_int = rise_int_t18 + rise_int_t20;
-                let force_dot_t0 = u_d_sigma_t5 * u_d_sigma_t12;
-                let force_dot_t1 = rise_t1 * u_d_sigma_t2;
-                let force_dot_t2 = 4.0 * force_dot_t1;
-                let force_dot_t3 = rise_t3 + force_dot_t2;
-                let force_dot_t4 = 2.0 * force_dot_t3;
-                let force_dot_t5 = 2.0 * force_dot_t1;
-                let force_dot_t6 = 3.0 * rise_t3;
-                let force_dot_t7 = force_dot_t5 + force_dot_t6;
-                let force_dot_t8 = 4.0 * force_dot_t7;
-                let force_dot_t9 = force_dot_t4 + force_dot_t8;
-                let force_dot_t10 = rise_t12 * force_dot_t9;
-                let force_dot_t11 = force_dot_t0 + force_dot_t10;
-                let force_dot_t12 = 14.0 * rise_t0;
-                let force_dot_t13 = force_dot_t12 - u_d_sigma_t8;
-                let force_dot_t14 = force_dot_t13 - u_d_sigma_t8;
-                let force_dot_t15 = rise_t0 * force_dot_t14;
-                let force_dot_t16 = force_dot_t15 - u_d_sigma_t10;
-                let force_dot_t17 = force_dot_t16 - u_d_sigma_t10;
-                let force_dot_t18 = rise_t4 * force_dot_t17;
-                let force_dot_t19 = force_dot_t0 + force_dot_t18;
-                let force_dot_t20 = force_dot_t11 + force_dot_t19;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
                 (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
             } else {
                 let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
@@ -5203,103 +5203,103 @@ pub mod bounded_c5 {
                         let switch_2 = e_p_0 - 0.5;
                         let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let force_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t22 = -2.0 * force_dot_t21;
                         let rise_t16 = rise_t15 * rise_t15;
+                        let force_dot_t23 = -3.0 * rise_t16;
+                        let force_dot_t24 = force_dot_t22 + force_dot_t23;
+                        let force_dot_t25 = -4.0 * force_dot_t21;
+                        let force_dot_t26 = force_dot_t25 - rise_t16;
+                        let force_dot_t27 = -2.0 * force_dot_t26;
+                        let force_dot_t28 = -4.0 * force_dot_t24;
+                        let force_dot_t29 = force_dot_t27 + force_dot_t28;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
+                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
                         let rise_t17 = rise_t15 * rise_t16;
                         let rise_t18 = 7.0 * switch_2;
                         let rise_t19 = 7.0 + rise_t18;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let force_dot_t30 = 14.0 * switch_2;
+                        let force_dot_t31 = u_d_sigma_t21 + force_dot_t30;
+                        let force_dot_t32 = u_d_sigma_t21 + force_dot_t31;
                         let rise_t20 = switch_2 * rise_t19;
                         let rise_t21 = 4.5 + rise_t20;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let force_dot_t33 = switch_2 * force_dot_t32;
+                        let force_dot_t34 = u_d_sigma_t23 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t23 + force_dot_t34;
+                        let force_dot_t36 = rise_t17 * force_dot_t35;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
                         let rise_t22 = switch_2 * rise_t21;
                         let rise_t23 = 2.0 + rise_t22;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let force_dot_t37 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t38 = force_dot_t37 + force_dot_t36;
                         let rise_t24 = switch_2 * rise_t23;
                         let rise_t25 = 0.5 + rise_t24;
-                        let rise_t26 = rise_t17 * rise_t25;
-                        let rise_2 = 1.0 - rise_t26;
-                        let u_d_sigma_t15 = rise_t14 * rise_t16;
-                        let u_d_sigma_t16 = -2.0 * u_d_sigma_t15;
-                        let u_d_sigma_t17 = rise_t14 * rise_t15;
-                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t17;
-                        let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
-                        let u_d_sigma_t20 = u_d_sigma_t16 + u_d_sigma_t19;
-                        let u_d_sigma_t21 = rise_t25 * u_d_sigma_t20;
-                        let u_d_sigma_t22 = rise_t18 + rise_t19;
-                        let u_d_sigma_t23 = switch_2 * u_d_sigma_t22;
-                        let u_d_sigma_t24 = rise_t21 + u_d_sigma_t23;
-                        let u_d_sigma_t25 = switch_2 * u_d_sigma_t24;
-                        let u_d_sigma_t26 = rise_t23 + u_d_sigma_t25;
-                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = u_d_sigma_t21 + u_d_sigma_t27;
-                        let u_d_sigma_t29 = -u_d_sigma_t28;
-                        let rise_int_t21 = 0.5 * switch_2;
-                        let rise_int_t22 = 0.125 + rise_int_t21;
-                        let rise_int_t23 = switch_2 * switch_2;
-                        let rise_int_t24 = 0.5 * rise_int_t23;
-                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
-                        let rise_int_t26 = switch_2 * rise_int_t23;
-                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
-                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
-                        let rise_int_t29 = -3.0 * rise_int_t28;
-                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
-                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
-                        let rise_int_t32 = 7.5 * rise_int_t31;
-                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
-                        let rise_int_t34 = switch_2 * rise_int_t31;
-                        let rise_int_t35 = -7.5 * rise_int_t34;
-                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
-                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
-                        let rise_int_t38 = 3.5 * rise_int_t37;
-                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
-                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
-                        let rise_int_t41 = -0.6363636 * rise_int_t40;
-                        let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        let force_dot_t21 = u_d_sigma_t20 * u_d_sigma_t26;
-                        let force_dot_t22 = rise_t14 * u_d_sigma_t17;
-                        let force_dot_t23 = -4.0 * force_dot_t22;
-                        let force_dot_t24 = force_dot_t23 - rise_t16;
-                        let force_dot_t25 = -2.0 * force_dot_t24;
-                        let force_dot_t26 = -2.0 * force_dot_t22;
-                        let force_dot_t27 = -3.0 * rise_t16;
-                        let force_dot_t28 = force_dot_t26 + force_dot_t27;
-                        let force_dot_t29 = -4.0 * force_dot_t28;
-                        let force_dot_t30 = force_dot_t25 + force_dot_t29;
-                        let force_dot_t31 = rise_t25 * force_dot_t30;
-                        let force_dot_t32 = force_dot_t21 + force_dot_t31;
-                        let force_dot_t33 = 14.0 * switch_2;
-                        let force_dot_t34 = u_d_sigma_t22 + force_dot_t33;
-                        let force_dot_t35 = u_d_sigma_t22 + force_dot_t34;
-                        let force_dot_t36 = switch_2 * force_dot_t35;
-                        let force_dot_t37 = u_d_sigma_t24 + force_dot_t36;
-                        let force_dot_t38 = u_d_sigma_t24 + force_dot_t37;
-                        let force_dot_t39 = rise_t17 * force_dot_t38;
-                        let force_dot_t40 = force_dot_t21 + force_dot_t39;
-                        let force_dot_t41 = force_dot_t32 + force_dot_t40;
-                        let force_dot_t42 = -force_dot_t41;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let force_dot_t39 = rise_t25 * force_dot_t29;
+                        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t40 + force_dot_t38;
+                        let rise_int_t21 = switch_2 * switch_2;
+                        let rise_int_t22 = rise_int_t21 * rise_int_t21;
+                        let lyapunov_dot_t27 = rise_int_t21 * rise_int_t22;
                         let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let rise_int_t23 = switch_2 * rise_int_t21;
+                        let lyapunov_dot_t29 = rise_int_t23 * rise_int_t23;
                         let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
                         let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
                         let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
                         let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let rise_int_t24 = rise_int_t23 * rise_int_t22;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t24;
                         let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_2 * rise_int_t28;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t24;
                         let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let rise_int_t25 = rise_int_t22 * rise_int_t22;
+                        let lyapunov_dot_t38 = rise_int_t25 + lyapunov_dot_t37;
                         let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
                         let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t41 = rise_int_t21 * rise_int_t24;
+                        let lyapunov_dot_t42 = 8.0 * lyapunov_dot_t41;
+                        let rise_int_t26 = switch_2 * rise_int_t25;
+                        let lyapunov_dot_t43 = 2.0 * rise_int_t26;
+                        let lyapunov_dot_t44 = lyapunov_dot_t43 + lyapunov_dot_t42;
                         let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
                         let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t47 = rise_int_t23 * rise_int_t24;
+                        let lyapunov_dot_t48 = 8.0 * lyapunov_dot_t47;
+                        let rise_int_t27 = rise_int_t21 * rise_int_t25;
+                        let lyapunov_dot_t49 = 3.0 * rise_int_t27;
+                        let lyapunov_dot_t50 = lyapunov_dot_t49 + lyapunov_dot_t48;
                         let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let rise_int_t28 = 0.5 * switch_2;
+                        let rise_int_t29 = 0.125 + rise_int_t28;
+                        let rise_int_t30 = 0.5 * rise_int_t21;
+                        let rise_int_t31 = rise_int_t29 + rise_int_t30;
+                        let rise_int_t32 = -3.0 * rise_int_t24;
+                        let rise_int_t33 = rise_int_t31 + rise_int_t32;
+                        let rise_int_t34 = 7.5 * rise_int_t25;
+                        let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                        let rise_int_t36 = -7.5 * rise_int_t26;
+                        let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                        let rise_int_t38 = 3.5 * rise_int_t27;
+                        let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t23 * rise_int_t25;
+                        let rise_int_t41 = -0.6363636 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let force_dot_t42 = -force_dot_t41;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_2 = 1.0 - rise_t26;
                         (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42, lyapunov_dot_t52)
                     } else {
                         let sigma_int_t3 = e_p_0 - 0.5113636;
@@ -5311,31 +5311,30 @@ pub mod bounded_c5 {
             };
             (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
         };
-        let lyapunov_t0 = params.k * sigma_int;
         let e_v_0 = state.v[0] - p_star[1][0];
         let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0 < -1.0 {
             let switch_8 = 1.0 + e_v_0;
             let omega_5_excess_t0 = switch_8 * switch_8;
+            let u_d_omega_t0 = switch_8 * omega_5_excess_t0;
+            let force_dot_t47 = switch_8 * u_d_omega_t0;
+            let force_dot_t48 = 2.0 * force_dot_t47;
             let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
-            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
-            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_8 * omega_5_excess_t1;
-            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
-            let u_d_omega_t2 = switch_8 * omega_5_excess_t0;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
+            let force_dot_t49 = 3.0 * omega_5_excess_t1;
+            let force_dot_t50 = force_dot_t48 + force_dot_t49;
+            let force_dot_t51 = 4.0 * force_dot_t47;
+            let force_dot_t52 = omega_5_excess_t1 + force_dot_t51;
+            let force_dot_t53 = 2.0 * force_dot_t52;
+            let force_dot_t54 = 4.0 * force_dot_t50;
+            let force_dot_t55 = force_dot_t53 + force_dot_t54;
+            let u_d_omega_t1 = switch_8 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
             let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
             let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
-            let force_dot_t47 = switch_8 * u_d_omega_t2;
-            let force_dot_t48 = 4.0 * force_dot_t47;
-            let force_dot_t49 = omega_5_excess_t1 + force_dot_t48;
-            let force_dot_t50 = 2.0 * force_dot_t49;
-            let force_dot_t51 = 2.0 * force_dot_t47;
-            let force_dot_t52 = 3.0 * omega_5_excess_t1;
-            let force_dot_t53 = force_dot_t51 + force_dot_t52;
-            let force_dot_t54 = 4.0 * force_dot_t53;
-            let force_dot_t55 = force_dot_t50 + force_dot_t54;
             let force_dot_t56 = -0.0013888889 * force_dot_t55;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
             (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
         } else {
             let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0 <= 1.0 {
@@ -5343,445 +5342,432 @@ pub mod bounded_c5 {
             } else {
                 let switch_9 = e_v_0 - 1.0;
                 let omega_5_excess_t4 = switch_9 * switch_9;
+                let u_d_omega_t7 = switch_9 * omega_5_excess_t4;
+                let force_dot_t57 = switch_9 * u_d_omega_t7;
+                let force_dot_t58 = 2.0 * force_dot_t57;
                 let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
-                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
-                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_9 * omega_5_excess_t5;
-                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
-                let u_d_omega_t9 = switch_9 * omega_5_excess_t4;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
+                let force_dot_t59 = 3.0 * omega_5_excess_t5;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = 4.0 * force_dot_t57;
+                let force_dot_t62 = omega_5_excess_t5 + force_dot_t61;
+                let force_dot_t63 = 2.0 * force_dot_t62;
+                let force_dot_t64 = 4.0 * force_dot_t60;
+                let force_dot_t65 = force_dot_t63 + force_dot_t64;
+                let u_d_omega_t8 = switch_9 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
                 let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
                 let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
-                let force_dot_t57 = switch_9 * u_d_omega_t9;
-                let force_dot_t58 = 4.0 * force_dot_t57;
-                let force_dot_t59 = omega_5_excess_t5 + force_dot_t58;
-                let force_dot_t60 = 2.0 * force_dot_t59;
-                let force_dot_t61 = 2.0 * force_dot_t57;
-                let force_dot_t62 = 3.0 * omega_5_excess_t5;
-                let force_dot_t63 = force_dot_t61 + force_dot_t62;
-                let force_dot_t64 = 4.0 * force_dot_t63;
-                let force_dot_t65 = force_dot_t60 + force_dot_t64;
                 let force_dot_t66 = 0.0013888889 * force_dot_t65;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
                 (omega_5_excess_t7, u_d_omega_t13, force_dot_t66)
             };
             (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
         };
         let u_omega = e_v_0 + omega_5_excess;
         let lyapunov_z = u_sigma + u_omega;
-        let lyapunov_t1 = lyapunov_z * lyapunov_z;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t115, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t7 = -0.5113636 - e_p_1;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
-        } else {
-            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t27 = -0.5 - e_p_1;
-                let rise_t28 = 1.0 - rise_t27;
-                let rise_t29 = rise_t28 * rise_t28;
-                let rise_t30 = rise_t29 * rise_t29;
-                let rise_t31 = rise_t29 * rise_t30;
-                let rise_t32 = 7.0 * rise_t27;
-                let rise_t33 = 7.0 + rise_t32;
-                let rise_t34 = rise_t27 * rise_t33;
-                let rise_t35 = 4.5 + rise_t34;
-                let rise_t36 = rise_t27 * rise_t35;
-                let rise_t37 = 2.0 + rise_t36;
-                let rise_t38 = rise_t27 * rise_t37;
-                let rise_t39 = 0.5 + rise_t38;
-                let rise_t40 = rise_t31 * rise_t39;
-                let rise_3 = 1.0 - rise_t40;
-                let u_sigma_t4 = -rise_3;
-                let u_d_sigma_t33 = rise_t28 * rise_t30;
-                let u_d_sigma_t34 = 2.0 * u_d_sigma_t33;
-                let u_d_sigma_t35 = rise_t28 * rise_t29;
-                let u_d_sigma_t36 = rise_t29 * u_d_sigma_t35;
-                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
-                let u_d_sigma_t38 = u_d_sigma_t34 + u_d_sigma_t37;
-                let u_d_sigma_t39 = rise_t39 * u_d_sigma_t38;
-                let u_d_sigma_t40 = -7.0 * rise_t27;
-                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t33;
-                let u_d_sigma_t42 = rise_t27 * u_d_sigma_t41;
-                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t35;
-                let u_d_sigma_t44 = rise_t27 * u_d_sigma_t43;
-                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t37;
-                let u_d_sigma_t46 = rise_t31 * u_d_sigma_t45;
-                let u_d_sigma_t47 = u_d_sigma_t39 + u_d_sigma_t46;
-                let rise_int_t42 = 0.5 * rise_t27;
-                let rise_int_t43 = 0.125 + rise_int_t42;
-                let rise_int_t44 = rise_t27 * rise_t27;
-                let rise_int_t45 = 0.5 * rise_int_t44;
-                let rise_int_t46 = rise_int_t43 + rise_int_t45;
-                let rise_int_t47 = rise_t27 * rise_int_t44;
-                let rise_int_t48 = rise_int_t44 * rise_int_t44;
-                let rise_int_t49 = rise_int_t47 * rise_int_t48;
-                let rise_int_t50 = -3.0 * rise_int_t49;
-                let rise_int_t51 = rise_int_t46 + rise_int_t50;
-                let rise_int_t52 = rise_int_t48 * rise_int_t48;
-                let rise_int_t53 = 7.5 * rise_int_t52;
-                let rise_int_t54 = rise_int_t51 + rise_int_t53;
-                let rise_int_t55 = rise_t27 * rise_int_t52;
-                let rise_int_t56 = -7.5 * rise_int_t55;
-                let rise_int_t57 = rise_int_t54 + rise_int_t56;
-                let rise_int_t58 = rise_int_t44 * rise_int_t52;
-                let rise_int_t59 = 3.5 * rise_int_t58;
-                let rise_int_t60 = rise_int_t57 + rise_int_t59;
-                let rise_int_t61 = rise_int_t47 * rise_int_t52;
-                let rise_int_t62 = -0.6363636 * rise_int_t61;
-                let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t69 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t70 = rise_t28 * u_d_sigma_t35;
-                let force_dot_t71 = 4.0 * force_dot_t70;
-                let force_dot_t72 = rise_t30 + force_dot_t71;
-                let force_dot_t73 = 2.0 * force_dot_t72;
-                let force_dot_t74 = 2.0 * force_dot_t70;
-                let force_dot_t75 = 3.0 * rise_t30;
-                let force_dot_t76 = force_dot_t74 + force_dot_t75;
-                let force_dot_t77 = 4.0 * force_dot_t76;
-                let force_dot_t78 = force_dot_t73 + force_dot_t77;
-                let force_dot_t79 = rise_t39 * force_dot_t78;
-                let force_dot_t80 = force_dot_t69 + force_dot_t79;
-                let force_dot_t81 = 14.0 * rise_t27;
-                let force_dot_t82 = force_dot_t81 - u_d_sigma_t41;
-                let force_dot_t83 = force_dot_t82 - u_d_sigma_t41;
-                let force_dot_t84 = rise_t27 * force_dot_t83;
-                let force_dot_t85 = force_dot_t84 - u_d_sigma_t43;
-                let force_dot_t86 = force_dot_t85 - u_d_sigma_t43;
-                let force_dot_t87 = rise_t31 * force_dot_t86;
-                let force_dot_t88 = force_dot_t69 + force_dot_t87;
-                let force_dot_t89 = force_dot_t80 + force_dot_t88;
-                let lyapunov_dot_t57 = -0.5 - rise_t27;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t27 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t89, lyapunov_dot_t83)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
-                    let sigma_int_t8 = e_p_1 * e_p_1;
-                    let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t41 = 1.0 - switch_6;
-                        let rise_t42 = rise_t41 * rise_t41;
-                        let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t42 * rise_t43;
-                        let rise_t45 = 7.0 * switch_6;
-                        let rise_t46 = 7.0 + rise_t45;
-                        let rise_t47 = switch_6 * rise_t46;
-                        let rise_t48 = 4.5 + rise_t47;
-                        let rise_t49 = switch_6 * rise_t48;
-                        let rise_t50 = 2.0 + rise_t49;
-                        let rise_t51 = switch_6 * rise_t50;
-                        let rise_t52 = 0.5 + rise_t51;
-                        let rise_t53 = rise_t44 * rise_t52;
-                        let rise_4 = 1.0 - rise_t53;
-                        let u_d_sigma_t48 = rise_t41 * rise_t43;
-                        let u_d_sigma_t49 = -2.0 * u_d_sigma_t48;
-                        let u_d_sigma_t50 = rise_t41 * rise_t42;
-                        let u_d_sigma_t51 = rise_t42 * u_d_sigma_t50;
-                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
-                        let u_d_sigma_t53 = u_d_sigma_t49 + u_d_sigma_t52;
-                        let u_d_sigma_t54 = rise_t52 * u_d_sigma_t53;
-                        let u_d_sigma_t55 = rise_t45 + rise_t46;
-                        let u_d_sigma_t56 = switch_6 * u_d_sigma_t55;
-                        let u_d_sigma_t57 = rise_t48 + u_d_sigma_t56;
-                        let u_d_sigma_t58 = switch_6 * u_d_sigma_t57;
-                        let u_d_sigma_t59 = rise_t50 + u_d_sigma_t58;
-                        let u_d_sigma_t60 = rise_t44 * u_d_sigma_t59;
-                        let u_d_sigma_t61 = u_d_sigma_t54 + u_d_sigma_t60;
-                        let u_d_sigma_t62 = -u_d_sigma_t61;
-                        let rise_int_t63 = 0.5 * switch_6;
-                        let rise_int_t64 = 0.125 + rise_int_t63;
-                        let rise_int_t65 = switch_6 * switch_6;
-                        let rise_int_t66 = 0.5 * rise_int_t65;
-                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
-                        let rise_int_t68 = switch_6 * rise_int_t65;
-                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
-                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
-                        let rise_int_t71 = -3.0 * rise_int_t70;
-                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
-                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
-                        let rise_int_t74 = 7.5 * rise_int_t73;
-                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
-                        let rise_int_t76 = switch_6 * rise_int_t73;
-                        let rise_int_t77 = -7.5 * rise_int_t76;
-                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
-                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
-                        let rise_int_t80 = 3.5 * rise_int_t79;
-                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
-                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
-                        let rise_int_t83 = -0.6363636 * rise_int_t82;
-                        let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t90 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t91 = rise_t41 * u_d_sigma_t50;
-                        let force_dot_t92 = -4.0 * force_dot_t91;
-                        let force_dot_t93 = force_dot_t92 - rise_t43;
-                        let force_dot_t94 = -2.0 * force_dot_t93;
-                        let force_dot_t95 = -2.0 * force_dot_t91;
-                        let force_dot_t96 = -3.0 * rise_t43;
-                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
-                        let force_dot_t98 = -4.0 * force_dot_t97;
-                        let force_dot_t99 = force_dot_t94 + force_dot_t98;
-                        let force_dot_t100 = rise_t52 * force_dot_t99;
-                        let force_dot_t101 = force_dot_t90 + force_dot_t100;
-                        let force_dot_t102 = 14.0 * switch_6;
-                        let force_dot_t103 = u_d_sigma_t55 + force_dot_t102;
-                        let force_dot_t104 = u_d_sigma_t55 + force_dot_t103;
-                        let force_dot_t105 = switch_6 * force_dot_t104;
-                        let force_dot_t106 = u_d_sigma_t57 + force_dot_t105;
-                        let force_dot_t107 = u_d_sigma_t57 + force_dot_t106;
-                        let force_dot_t108 = rise_t44 * force_dot_t107;
-                        let force_dot_t109 = force_dot_t90 + force_dot_t108;
-                        let force_dot_t110 = force_dot_t101 + force_dot_t109;
-                        let force_dot_t111 = -force_dot_t110;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
-                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
-                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
-                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
-                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
-                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_6 * rise_int_t70;
-                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
-                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
-                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
-                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
-                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
-                        let lyapunov_dot_t108 = -0.6363636 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (rise_4, u_d_sigma_t62, rise_int_4, force_dot_t111, lyapunov_dot_t109)
-                    } else {
-                        let sigma_int_t10 = e_p_1 - 0.5113636;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t112, lyapunov_dot_t110)
-                };
-                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t113, lyapunov_dot_t111)
-            };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t114, lyapunov_dot_t112)
-        };
-        let lyapunov_t3 = params.k * sigma_int_2;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t137): (f32, f32, f32) = if e_v_1 < -1.0 {
-            let switch_14 = 1.0 + e_v_1;
-            let omega_5_excess_t9 = switch_14 * switch_14;
-            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
-            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
-            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
-            let u_d_omega_t16 = switch_14 * omega_5_excess_t10;
-            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
-            let u_d_omega_t18 = switch_14 * omega_5_excess_t9;
-            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
-            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
-            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
-            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
-            let force_dot_t116 = switch_14 * u_d_omega_t18;
-            let force_dot_t117 = 4.0 * force_dot_t116;
-            let force_dot_t118 = omega_5_excess_t10 + force_dot_t117;
-            let force_dot_t119 = 2.0 * force_dot_t118;
-            let force_dot_t120 = 2.0 * force_dot_t116;
-            let force_dot_t121 = 3.0 * omega_5_excess_t10;
-            let force_dot_t122 = force_dot_t120 + force_dot_t121;
-            let force_dot_t123 = 4.0 * force_dot_t122;
-            let force_dot_t124 = force_dot_t119 + force_dot_t123;
-            let force_dot_t125 = -0.0013888889 * force_dot_t124;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t125)
-        } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t136): (f32, f32, f32) = if e_v_1 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_15 = e_v_1 - 1.0;
-                let omega_5_excess_t13 = switch_15 * switch_15;
-                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
-                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
-                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
-                let u_d_omega_t23 = switch_15 * omega_5_excess_t14;
-                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
-                let u_d_omega_t25 = switch_15 * omega_5_excess_t13;
-                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
-                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
-                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
-                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
-                let force_dot_t126 = switch_15 * u_d_omega_t25;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = omega_5_excess_t14 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * omega_5_excess_t14;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = 0.0013888889 * force_dot_t134;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t135)
-            };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t136)
-        };
-        let u_omega_2 = e_v_1 + omega_5_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let lyapunov_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
-        let v_pv2 = lyapunov + lyapunov_2;
-        let thrust_t0 = libm::sinf(state.theta);
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
-        let force_t1 = u_d_sigma * e_v_0;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f32 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let (sigma, force_dot_t171): (f32, f32) = if lyapunov_z < -1.5 {
+        let force_t0 = params.k * psi;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
+        let (sigma, force_dot_t102): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
-            let (sigma_t3, force_dot_t170): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t54 = -0.5 - lyapunov_z;
-                let rise_t55 = 1.0 - rise_t54;
-                let rise_t56 = rise_t55 * rise_t55;
-                let rise_t57 = rise_t56 * rise_t56;
-                let rise_t58 = rise_t56 * rise_t57;
-                let rise_t59 = 7.0 * rise_t54;
-                let rise_t60 = 7.0 + rise_t59;
-                let rise_t61 = rise_t54 * rise_t60;
-                let rise_t62 = 4.5 + rise_t61;
-                let rise_t63 = rise_t54 * rise_t62;
-                let rise_t64 = 2.0 + rise_t63;
-                let rise_t65 = rise_t54 * rise_t64;
-                let rise_t66 = 0.5 + rise_t65;
-                let rise_t67 = rise_t58 * rise_t66;
-                let rise_5 = 1.0 - rise_t67;
-                let sigma_t0 = -rise_5;
-                let force_dot_t138 = rise_t55 * rise_t57;
-                let force_dot_t139 = 2.0 * force_dot_t138;
-                let force_dot_t140 = rise_t55 * rise_t56;
-                let force_dot_t141 = rise_t56 * force_dot_t140;
-                let force_dot_t142 = 4.0 * force_dot_t141;
-                let force_dot_t143 = force_dot_t139 + force_dot_t142;
-                let force_dot_t144 = rise_t66 * force_dot_t143;
-                let force_dot_t145 = -7.0 * rise_t54;
-                let force_dot_t146 = force_dot_t145 - rise_t60;
-                let force_dot_t147 = rise_t54 * force_dot_t146;
-                let force_dot_t148 = force_dot_t147 - rise_t62;
-                let force_dot_t149 = rise_t54 * force_dot_t148;
-                let force_dot_t150 = force_dot_t149 - rise_t64;
-                let force_dot_t151 = rise_t58 * force_dot_t150;
-                let force_dot_t152 = force_dot_t144 + force_dot_t151;
-                (sigma_t0, force_dot_t152)
+            let (sigma_t3, force_dot_t101): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t27 = -0.5 - lyapunov_z;
+                let rise_t28 = 1.0 - rise_t27;
+                let rise_t29 = rise_t28 * rise_t28;
+                let rise_t30 = rise_t29 * rise_t29;
+                let force_dot_t69 = rise_t28 * rise_t30;
+                let force_dot_t70 = 2.0 * force_dot_t69;
+                let force_dot_t71 = rise_t28 * rise_t29;
+                let force_dot_t72 = rise_t29 * force_dot_t71;
+                let force_dot_t73 = 4.0 * force_dot_t72;
+                let force_dot_t74 = force_dot_t70 + force_dot_t73;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let force_dot_t75 = -7.0 * rise_t27;
+                let force_dot_t76 = force_dot_t75 - rise_t33;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let force_dot_t77 = rise_t27 * force_dot_t76;
+                let force_dot_t78 = force_dot_t77 - rise_t35;
+                let force_dot_t79 = rise_t27 * force_dot_t78;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let force_dot_t80 = force_dot_t79 - rise_t37;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let force_dot_t81 = rise_t39 * force_dot_t74;
+                let force_dot_t82 = rise_t31 * force_dot_t80;
+                let force_dot_t83 = force_dot_t81 + force_dot_t82;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
+                (sigma_t0, force_dot_t83)
             } else {
-                let (sigma_t2, force_dot_t169): (f32, f32) = if lyapunov_z <= 0.5 {
+                let (sigma_t2, force_dot_t100): (f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0)
                 } else {
-                    let (sigma_t1, force_dot_t168): (f32, f32) = if lyapunov_z <= 1.5 {
+                    let (sigma_t1, force_dot_t99): (f32, f32) = if lyapunov_z <= 1.5 {
                         let switch_12 = lyapunov_z - 0.5;
-                        let rise_t68 = 1.0 - switch_12;
-                        let rise_t69 = rise_t68 * rise_t68;
-                        let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = rise_t69 * rise_t70;
-                        let rise_t72 = 7.0 * switch_12;
-                        let rise_t73 = 7.0 + rise_t72;
-                        let rise_t74 = switch_12 * rise_t73;
-                        let rise_t75 = 4.5 + rise_t74;
-                        let rise_t76 = switch_12 * rise_t75;
-                        let rise_t77 = 2.0 + rise_t76;
-                        let rise_t78 = switch_12 * rise_t77;
-                        let rise_t79 = 0.5 + rise_t78;
-                        let rise_t80 = rise_t71 * rise_t79;
-                        let rise_6 = 1.0 - rise_t80;
-                        let force_dot_t153 = rise_t68 * rise_t70;
-                        let force_dot_t154 = -2.0 * force_dot_t153;
-                        let force_dot_t155 = rise_t68 * rise_t69;
-                        let force_dot_t156 = rise_t69 * force_dot_t155;
-                        let force_dot_t157 = -4.0 * force_dot_t156;
-                        let force_dot_t158 = force_dot_t154 + force_dot_t157;
-                        let force_dot_t159 = rise_t79 * force_dot_t158;
-                        let force_dot_t160 = rise_t72 + rise_t73;
-                        let force_dot_t161 = switch_12 * force_dot_t160;
-                        let force_dot_t162 = rise_t75 + force_dot_t161;
-                        let force_dot_t163 = switch_12 * force_dot_t162;
-                        let force_dot_t164 = rise_t77 + force_dot_t163;
-                        let force_dot_t165 = rise_t71 * force_dot_t164;
-                        let force_dot_t166 = force_dot_t159 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        (rise_6, force_dot_t167)
+                        let rise_t41 = 1.0 - switch_12;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let force_dot_t84 = rise_t41 * rise_t43;
+                        let force_dot_t85 = -2.0 * force_dot_t84;
+                        let force_dot_t86 = rise_t41 * rise_t42;
+                        let force_dot_t87 = rise_t42 * force_dot_t86;
+                        let force_dot_t88 = -4.0 * force_dot_t87;
+                        let force_dot_t89 = force_dot_t85 + force_dot_t88;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_12;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let force_dot_t90 = rise_t45 + rise_t46;
+                        let rise_t47 = switch_12 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let force_dot_t91 = switch_12 * force_dot_t90;
+                        let force_dot_t92 = rise_t48 + force_dot_t91;
+                        let force_dot_t93 = switch_12 * force_dot_t92;
+                        let rise_t49 = switch_12 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let force_dot_t94 = rise_t50 + force_dot_t93;
+                        let rise_t51 = switch_12 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let force_dot_t95 = rise_t52 * force_dot_t89;
+                        let force_dot_t96 = rise_t44 * force_dot_t94;
+                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
+                        let rise_t53 = rise_t44 * rise_t52;
+                        let force_dot_t98 = -force_dot_t97;
+                        let rise_4 = 1.0 - rise_t53;
+                        (rise_4, force_dot_t98)
                     } else {
                         (1.0, 0.0)
                     };
-                    (sigma_t1, force_dot_t168)
+                    (sigma_t1, force_dot_t99)
                 };
-                (sigma_t2, force_dot_t169)
+                (sigma_t2, force_dot_t100)
             };
-            (sigma_t3, force_dot_t170)
+            (sigma_t3, force_dot_t101)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_0 = p_star[2][0] - force_t7;
-        let r_star_t0 = force_0 * force_0;
-        let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t8 = 1.0 / u_d_omega_2;
-        let force_t9 = u_d_sigma_2 * e_v_1;
-        let force_t10 = force_t8 * force_t9;
-        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
+                let rise_t55 = 1.0 - rise_t54;
+                let rise_t56 = rise_t55 * rise_t55;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let force_dot_t103 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t104 = 2.0 * force_dot_t103;
+                let rise_t57 = rise_t56 * rise_t56;
+                let force_dot_t105 = 3.0 * rise_t57;
+                let force_dot_t106 = force_dot_t104 + force_dot_t105;
+                let force_dot_t107 = 4.0 * force_dot_t103;
+                let force_dot_t108 = rise_t57 + force_dot_t107;
+                let force_dot_t109 = 2.0 * force_dot_t108;
+                let force_dot_t110 = 4.0 * force_dot_t106;
+                let force_dot_t111 = force_dot_t109 + force_dot_t110;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
+                let rise_t58 = rise_t56 * rise_t57;
+                let rise_t59 = 7.0 * rise_t54;
+                let rise_t60 = 7.0 + rise_t59;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let force_dot_t112 = 14.0 * rise_t54;
+                let force_dot_t113 = force_dot_t112 - u_d_sigma_t40;
+                let force_dot_t114 = force_dot_t113 - u_d_sigma_t40;
+                let rise_t61 = rise_t54 * rise_t60;
+                let rise_t62 = 4.5 + rise_t61;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let force_dot_t115 = rise_t54 * force_dot_t114;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t42;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t42;
+                let force_dot_t118 = rise_t58 * force_dot_t117;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
+                let rise_t63 = rise_t54 * rise_t62;
+                let rise_t64 = 2.0 + rise_t63;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let force_dot_t119 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t120 = force_dot_t119 + force_dot_t118;
+                let rise_t65 = rise_t54 * rise_t64;
+                let rise_t66 = 0.5 + rise_t65;
+                let force_dot_t121 = rise_t66 * force_dot_t111;
+                let force_dot_t122 = force_dot_t119 + force_dot_t121;
+                let force_dot_t123 = force_dot_t122 + force_dot_t120;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = rise_t54 * rise_t54;
+                let rise_int_t43 = rise_int_t42 * rise_int_t42;
+                let lyapunov_dot_t57 = rise_int_t42 * rise_int_t43;
+                let lyapunov_dot_t58 = -3.0 * lyapunov_dot_t57;
+                let rise_int_t44 = rise_t54 * rise_int_t42;
+                let lyapunov_dot_t59 = rise_int_t44 * rise_int_t44;
+                let lyapunov_dot_t60 = -4.0 * lyapunov_dot_t59;
+                let lyapunov_dot_t61 = lyapunov_dot_t58 + lyapunov_dot_t60;
+                let lyapunov_dot_t62 = -3.0 * lyapunov_dot_t61;
+                let lyapunov_dot_t63 = -0.5 - rise_t54;
+                let lyapunov_dot_t64 = lyapunov_dot_t63 + lyapunov_dot_t62;
+                let rise_int_t45 = rise_int_t44 * rise_int_t43;
+                let lyapunov_dot_t65 = -60.0 * rise_int_t45;
+                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = rise_t54 * rise_int_t45;
+                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
+                let rise_int_t46 = rise_int_t43 * rise_int_t43;
+                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t46;
+                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
+                let lyapunov_dot_t72 = rise_int_t42 * rise_int_t45;
+                let lyapunov_dot_t73 = -8.0 * lyapunov_dot_t72;
+                let rise_int_t47 = rise_t54 * rise_int_t46;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t47;
+                let lyapunov_dot_t75 = lyapunov_dot_t74 + lyapunov_dot_t73;
+                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = rise_int_t44 * rise_int_t45;
+                let lyapunov_dot_t79 = -8.0 * lyapunov_dot_t78;
+                let rise_int_t48 = rise_int_t42 * rise_int_t46;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t48;
+                let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t79;
+                let lyapunov_dot_t82 = -0.6363636 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
+                let rise_int_t49 = 0.5 * rise_t54;
+                let rise_int_t50 = 0.125 + rise_int_t49;
+                let rise_int_t51 = 0.5 * rise_int_t42;
+                let rise_int_t52 = rise_int_t50 + rise_int_t51;
+                let rise_int_t53 = -3.0 * rise_int_t45;
+                let rise_int_t54 = rise_int_t52 + rise_int_t53;
+                let rise_int_t55 = 7.5 * rise_int_t46;
+                let rise_int_t56 = rise_int_t54 + rise_int_t55;
+                let rise_int_t57 = -7.5 * rise_int_t47;
+                let rise_int_t58 = rise_int_t56 + rise_int_t57;
+                let rise_int_t59 = 3.5 * rise_int_t48;
+                let rise_int_t60 = rise_int_t58 + rise_int_t59;
+                let rise_int_t61 = rise_int_t44 * rise_int_t46;
+                let rise_int_t62 = -0.6363636 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
+                let rise_t67 = rise_t58 * rise_t66;
+                let rise_5 = 1.0 - rise_t67;
+                let u_sigma_t4 = -rise_5;
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123, lyapunov_dot_t83)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
+                        let rise_t69 = rise_t68 * rise_t68;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let force_dot_t124 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t125 = -2.0 * force_dot_t124;
+                        let rise_t70 = rise_t69 * rise_t69;
+                        let force_dot_t126 = -3.0 * rise_t70;
+                        let force_dot_t127 = force_dot_t125 + force_dot_t126;
+                        let force_dot_t128 = -4.0 * force_dot_t124;
+                        let force_dot_t129 = force_dot_t128 - rise_t70;
+                        let force_dot_t130 = -2.0 * force_dot_t129;
+                        let force_dot_t131 = -4.0 * force_dot_t127;
+                        let force_dot_t132 = force_dot_t130 + force_dot_t131;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
+                        let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let force_dot_t133 = 14.0 * switch_6;
+                        let force_dot_t134 = u_d_sigma_t54 + force_dot_t133;
+                        let force_dot_t135 = u_d_sigma_t54 + force_dot_t134;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let force_dot_t136 = switch_6 * force_dot_t135;
+                        let force_dot_t137 = u_d_sigma_t56 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t56 + force_dot_t137;
+                        let force_dot_t139 = rise_t71 * force_dot_t138;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let force_dot_t140 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t141 = force_dot_t140 + force_dot_t139;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let force_dot_t142 = rise_t79 * force_dot_t132;
+                        let force_dot_t143 = force_dot_t140 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t143 + force_dot_t141;
+                        let rise_int_t63 = switch_6 * switch_6;
+                        let rise_int_t64 = rise_int_t63 * rise_int_t63;
+                        let lyapunov_dot_t84 = rise_int_t63 * rise_int_t64;
+                        let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
+                        let rise_int_t65 = switch_6 * rise_int_t63;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t65;
+                        let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
+                        let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
+                        let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
+                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
+                        let rise_int_t66 = rise_int_t65 * rise_int_t64;
+                        let lyapunov_dot_t91 = 60.0 * rise_int_t66;
+                        let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
+                        let lyapunov_dot_t93 = switch_6 * rise_int_t66;
+                        let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
+                        let rise_int_t67 = rise_int_t64 * rise_int_t64;
+                        let lyapunov_dot_t95 = rise_int_t67 + lyapunov_dot_t94;
+                        let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
+                        let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
+                        let lyapunov_dot_t98 = rise_int_t63 * rise_int_t66;
+                        let lyapunov_dot_t99 = 8.0 * lyapunov_dot_t98;
+                        let rise_int_t68 = switch_6 * rise_int_t67;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t68;
+                        let lyapunov_dot_t101 = lyapunov_dot_t100 + lyapunov_dot_t99;
+                        let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = rise_int_t65 * rise_int_t66;
+                        let lyapunov_dot_t105 = 8.0 * lyapunov_dot_t104;
+                        let rise_int_t69 = rise_int_t63 * rise_int_t67;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t69;
+                        let lyapunov_dot_t107 = lyapunov_dot_t106 + lyapunov_dot_t105;
+                        let lyapunov_dot_t108 = -0.6363636 * lyapunov_dot_t107;
+                        let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let rise_int_t70 = 0.5 * switch_6;
+                        let rise_int_t71 = 0.125 + rise_int_t70;
+                        let rise_int_t72 = 0.5 * rise_int_t63;
+                        let rise_int_t73 = rise_int_t71 + rise_int_t72;
+                        let rise_int_t74 = -3.0 * rise_int_t66;
+                        let rise_int_t75 = rise_int_t73 + rise_int_t74;
+                        let rise_int_t76 = 7.5 * rise_int_t67;
+                        let rise_int_t77 = rise_int_t75 + rise_int_t76;
+                        let rise_int_t78 = -7.5 * rise_int_t68;
+                        let rise_int_t79 = rise_int_t77 + rise_int_t78;
+                        let rise_int_t80 = 3.5 * rise_int_t69;
+                        let rise_int_t81 = rise_int_t79 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t65 * rise_int_t67;
+                        let rise_int_t83 = -0.6363636 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let force_dot_t145 = -force_dot_t144;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_6 = 1.0 - rise_t80;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145, lyapunov_dot_t109)
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5113636;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110)
+                };
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111)
+            };
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112)
+        };
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_1 < -1.0 {
+            let switch_14 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_14 * switch_14;
+            let u_d_omega_t16 = switch_14 * omega_5_excess_t9;
+            let force_dot_t150 = switch_14 * u_d_omega_t16;
+            let force_dot_t151 = 2.0 * force_dot_t150;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let force_dot_t152 = 3.0 * omega_5_excess_t10;
+            let force_dot_t153 = force_dot_t151 + force_dot_t152;
+            let force_dot_t154 = 4.0 * force_dot_t150;
+            let force_dot_t155 = omega_5_excess_t10 + force_dot_t154;
+            let force_dot_t156 = 2.0 * force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t153;
+            let force_dot_t158 = force_dot_t156 + force_dot_t157;
+            let u_d_omega_t17 = switch_14 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
+            let force_dot_t159 = -0.0013888889 * force_dot_t158;
+            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_15 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_15 * switch_15;
+                let u_d_omega_t23 = switch_15 * omega_5_excess_t13;
+                let force_dot_t160 = switch_15 * u_d_omega_t23;
+                let force_dot_t161 = 2.0 * force_dot_t160;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let force_dot_t162 = 3.0 * omega_5_excess_t14;
+                let force_dot_t163 = force_dot_t161 + force_dot_t162;
+                let force_dot_t164 = 4.0 * force_dot_t160;
+                let force_dot_t165 = omega_5_excess_t14 + force_dot_t164;
+                let force_dot_t166 = 2.0 * force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t163;
+                let force_dot_t168 = force_dot_t166 + force_dot_t167;
+                let u_d_omega_t24 = switch_15 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
+                let force_dot_t169 = 0.0013888889 * force_dot_t168;
+                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
         let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f32 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t11 = params.k * psi_2;
-        let force_t12 = u_sigma_2 * force_t11;
-        let force_t13 = force_t12 * force_t8;
+        let force_t8 = params.k * psi_2;
+        let force_t9 = u_sigma_2 * force_t8;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t9 * force_t10;
         let (sigma_2, force_dot_t205): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -5790,33 +5776,33 @@ pub mod bounded_c5 {
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
                 let rise_t84 = rise_t83 * rise_t83;
-                let rise_t85 = rise_t83 * rise_t84;
-                let rise_t86 = 7.0 * rise_t81;
-                let rise_t87 = 7.0 + rise_t86;
-                let rise_t88 = rise_t81 * rise_t87;
-                let rise_t89 = 4.5 + rise_t88;
-                let rise_t90 = rise_t81 * rise_t89;
-                let rise_t91 = 2.0 + rise_t90;
-                let rise_t92 = rise_t81 * rise_t91;
-                let rise_t93 = 0.5 + rise_t92;
-                let rise_t94 = rise_t85 * rise_t93;
-                let rise_7 = 1.0 - rise_t94;
-                let sigma_t4 = -rise_7;
                 let force_dot_t172 = rise_t82 * rise_t84;
                 let force_dot_t173 = 2.0 * force_dot_t172;
                 let force_dot_t174 = rise_t82 * rise_t83;
                 let force_dot_t175 = rise_t83 * force_dot_t174;
                 let force_dot_t176 = 4.0 * force_dot_t175;
                 let force_dot_t177 = force_dot_t173 + force_dot_t176;
-                let force_dot_t178 = rise_t93 * force_dot_t177;
-                let force_dot_t179 = -7.0 * rise_t81;
-                let force_dot_t180 = force_dot_t179 - rise_t87;
-                let force_dot_t181 = rise_t81 * force_dot_t180;
-                let force_dot_t182 = force_dot_t181 - rise_t89;
-                let force_dot_t183 = rise_t81 * force_dot_t182;
-                let force_dot_t184 = force_dot_t183 - rise_t91;
-                let force_dot_t185 = rise_t85 * force_dot_t184;
-                let force_dot_t186 = force_dot_t178 + force_dot_t185;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let force_dot_t178 = -7.0 * rise_t81;
+                let force_dot_t179 = force_dot_t178 - rise_t87;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let force_dot_t180 = rise_t81 * force_dot_t179;
+                let force_dot_t181 = force_dot_t180 - rise_t89;
+                let force_dot_t182 = rise_t81 * force_dot_t181;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let force_dot_t183 = force_dot_t182 - rise_t91;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let force_dot_t184 = rise_t93 * force_dot_t177;
+                let force_dot_t185 = rise_t85 * force_dot_t183;
+                let force_dot_t186 = force_dot_t184 + force_dot_t185;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
                 (sigma_t4, force_dot_t186)
             } else {
                 let (sigma_t6, force_dot_t203): (f32, f32) = if lyapunov_z_2 <= 0.5 {
@@ -5827,32 +5813,32 @@ pub mod bounded_c5 {
                         let rise_t95 = 1.0 - switch_18;
                         let rise_t96 = rise_t95 * rise_t95;
                         let rise_t97 = rise_t96 * rise_t96;
-                        let rise_t98 = rise_t96 * rise_t97;
-                        let rise_t99 = 7.0 * switch_18;
-                        let rise_t100 = 7.0 + rise_t99;
-                        let rise_t101 = switch_18 * rise_t100;
-                        let rise_t102 = 4.5 + rise_t101;
-                        let rise_t103 = switch_18 * rise_t102;
-                        let rise_t104 = 2.0 + rise_t103;
-                        let rise_t105 = switch_18 * rise_t104;
-                        let rise_t106 = 0.5 + rise_t105;
-                        let rise_t107 = rise_t98 * rise_t106;
-                        let rise_8 = 1.0 - rise_t107;
                         let force_dot_t187 = rise_t95 * rise_t97;
                         let force_dot_t188 = -2.0 * force_dot_t187;
                         let force_dot_t189 = rise_t95 * rise_t96;
                         let force_dot_t190 = rise_t96 * force_dot_t189;
                         let force_dot_t191 = -4.0 * force_dot_t190;
                         let force_dot_t192 = force_dot_t188 + force_dot_t191;
-                        let force_dot_t193 = rise_t106 * force_dot_t192;
-                        let force_dot_t194 = rise_t99 + rise_t100;
-                        let force_dot_t195 = switch_18 * force_dot_t194;
-                        let force_dot_t196 = rise_t102 + force_dot_t195;
-                        let force_dot_t197 = switch_18 * force_dot_t196;
-                        let force_dot_t198 = rise_t104 + force_dot_t197;
-                        let force_dot_t199 = rise_t98 * force_dot_t198;
-                        let force_dot_t200 = force_dot_t193 + force_dot_t199;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_18;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let force_dot_t193 = rise_t99 + rise_t100;
+                        let rise_t101 = switch_18 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let force_dot_t194 = switch_18 * force_dot_t193;
+                        let force_dot_t195 = rise_t102 + force_dot_t194;
+                        let force_dot_t196 = switch_18 * force_dot_t195;
+                        let rise_t103 = switch_18 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let force_dot_t197 = rise_t104 + force_dot_t196;
+                        let rise_t105 = switch_18 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let force_dot_t198 = rise_t106 * force_dot_t192;
+                        let force_dot_t199 = rise_t98 * force_dot_t197;
+                        let force_dot_t200 = force_dot_t198 + force_dot_t199;
+                        let rise_t107 = rise_t98 * rise_t106;
                         let force_dot_t201 = -force_dot_t200;
+                        let rise_8 = 1.0 - rise_t107;
                         (rise_8, force_dot_t201)
                     } else {
                         (1.0, 0.0)
@@ -5863,167 +5849,181 @@ pub mod bounded_c5 {
             };
             (sigma_t7, force_dot_t204)
         };
-        let force_t14 = sigma_2 + force_t13;
-        let force_t15 = force_t14 + force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t10 * force_t13;
+        let force_t15 = force_t12 + force_t14;
         let force_t16 = params.g - force_t15;
         let force_1 = p_star[2][1] + force_t16;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = libm::sinf(state.theta);
+        let thrust_t1 = thrust_t0 * force_0;
+        let r_1 = libm::cosf(state.theta);
+        let thrust_t2 = r_1 * force_1;
+        let thrust = thrust_t2 - thrust_t1;
+        let force_dot_t206 = r_1 * thrust;
+        let force_dot_t207 = force_dot_t206 - params.g;
+        let force_dot_t208 = force_dot_t207 - p_star[2][1];
+        let force_dot_t209 = u_d_omega_t31 * force_dot_t208;
+        let force_dot_t219: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t210 = psi_t6 * psi_t6;
+            let force_dot_t211 = force_t13 + force_dot_t208;
+            let force_dot_t212 = force_dot_t210 * force_dot_t211;
+            let force_dot_t213 = omega_5_excess_2 * force_dot_t212;
+            let force_dot_t214 = psi_t6 * force_dot_t209;
+            let force_dot_t215 = force_dot_t214 - force_dot_t213;
+            let force_dot_t216 = psi_t9 * psi_t9;
+            let force_dot_t217 = force_dot_t216 * force_dot_t215;
+            let force_dot_t218 = -force_dot_t217;
+            force_dot_t218
+        };
+        let force_dot_t220 = thrust_t0 * thrust;
+        let force_dot_t221 = p_star[2][0] + force_dot_t220;
+        let force_dot_t222 = u_d_omega_t15 * force_dot_t221;
+        let force_dot_t231: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t223 = psi_t1 * psi_t1;
+            let force_dot_t224 = force_t5 - force_dot_t221;
+            let force_dot_t225 = force_dot_t223 * force_dot_t224;
+            let force_dot_t226 = omega_5_excess * force_dot_t225;
+            let force_dot_t227 = psi_t1 * force_dot_t222;
+            let force_dot_t228 = force_dot_t227 + force_dot_t226;
+            let force_dot_t229 = psi_t4 * psi_t4;
+            let force_dot_t230 = force_dot_t229 * force_dot_t228;
+            force_dot_t230
+        };
+        let force_dot_t232 = params.k * force_dot_t231;
+        let force_dot_t233 = u_sigma * force_dot_t232;
+        let force_dot_t234 = force_t0 * force_t5;
+        let force_dot_t235 = force_dot_t234 + force_dot_t233;
+        let force_dot_t236 = force_dot_t68 * force_dot_t221;
+        let force_dot_t237 = force_t2 * force_t2;
+        let force_dot_t238 = force_dot_t237 * force_dot_t236;
+        let force_dot_t239 = force_t2 * force_dot_t235;
+        let force_dot_t240 = force_t1 * force_dot_t238;
+        let force_dot_t241 = force_dot_t239 + force_dot_t240;
+        let force_dot_t242 = force_dot_t221 + force_dot_t222;
+        let force_dot_t243 = force_t5 - force_dot_t242;
+        let force_dot_t244 = force_dot_t102 * force_dot_t243;
+        let force_dot_t245 = force_dot_t244 + force_dot_t241;
+        let force_dot_t246 = force_t5 * force_dot_t238;
+        let force_dot_t247 = u_d_sigma * force_dot_t221;
+        let force_dot_t248 = e_v_0 * force_dot_t46;
+        let force_dot_t249 = e_v_0 * force_dot_t248;
+        let force_dot_t250 = force_dot_t249 - force_dot_t247;
+        let force_dot_t251 = force_t2 * force_dot_t250;
+        let force_dot_t252 = force_dot_t246 + force_dot_t251;
+        let force_dot_t253 = force_dot_t245 + force_dot_t252;
+        let force_dot_t254 = params.k * force_dot_t219;
+        let force_dot_t255 = u_sigma_2 * force_dot_t254;
+        let force_dot_t256 = force_t8 * force_t13;
+        let force_dot_t257 = force_dot_t256 + force_dot_t255;
+        let force_dot_t258 = force_dot_t171 * force_dot_t208;
+        let force_dot_t259 = force_t10 * force_t10;
+        let force_dot_t260 = force_dot_t259 * force_dot_t258;
+        let force_dot_t261 = force_t10 * force_dot_t257;
+        let force_dot_t262 = force_t9 * force_dot_t260;
+        let force_dot_t263 = force_dot_t261 - force_dot_t262;
+        let force_dot_t264 = force_dot_t208 + force_dot_t209;
+        let force_dot_t265 = force_t13 + force_dot_t264;
+        let force_dot_t266 = force_dot_t205 * force_dot_t265;
+        let force_dot_t267 = force_dot_t266 + force_dot_t263;
+        let force_dot_t268 = force_t13 * force_dot_t260;
+        let force_dot_t269 = u_d_sigma_2 * force_dot_t208;
+        let force_dot_t270 = e_v_1 * force_dot_t149;
+        let force_dot_t271 = e_v_1 * force_dot_t270;
+        let force_dot_t272 = force_dot_t271 + force_dot_t269;
+        let force_dot_t273 = force_t10 * force_dot_t272;
+        let force_dot_t274 = force_dot_t273 - force_dot_t268;
+        let force_dot_t275 = force_dot_t267 + force_dot_t274;
+        let force_dot_1 = p_star[3][1] - force_dot_t275;
+        let force_dot_0 = p_star[3][0] - force_dot_t253;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = libm::sqrtf(r_star_t2);
         let r_star_t4 = 1.0 / r_star_t3;
-        let r_star_0 = force_0 * r_star_t4;
-        let lyapunov_t6 = thrust_t0 * r_star_0;
-        let r_1 = libm::cosf(state.theta);
+        let r_star_dot_t3 = r_star_t4 * r_star_dot_t2;
+        let r_star_dot_t4 = r_star_t4 * r_star_t4;
+        let r_star_dot_t5 = r_star_dot_t4 * r_star_dot_t3;
+        let r_star_dot_t6 = r_star_t4 * force_dot_0;
+        let r_star_dot_t7 = force_0 * r_star_dot_t5;
+        let r_star_dot_0 = r_star_dot_t6 - r_star_dot_t7;
+        let r_star_dot_t8 = force_1 * r_star_dot_t5;
+        let r_star_dot_t9 = r_star_t4 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t9 - r_star_dot_t8;
         let r_star_1 = force_1 * r_star_t4;
-        let lyapunov_t7 = r_1 * r_star_1;
-        let lyapunov_t8 = lyapunov_t7 - lyapunov_t6;
-        let lyapunov_t9 = 1.0 - lyapunov_t8;
+        let r_star_0 = force_0 * r_star_t4;
+        let omega_t0 = r_star_0 * r_star_dot_1;
+        let omega_t1 = r_star_1 * r_star_dot_0;
+        let omega_t2 = omega_t1 - omega_t0;
+        let omega_t3 = r_1 * r_star_0;
+        let omega_t4 = thrust_t0 * r_star_1;
+        let omega_t5 = omega_t3 + omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
+        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = r_1 * dv_pv_de_v2_0;
+        let omega_t9 = thrust_t0 * dv_pv_de_v2_1;
+        let omega_t10 = omega_t8 + omega_t9;
+        let omega_t11 = r_star_t3 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega = omega_t12 - omega_t7;
+        let lyapunov_dot_t114 = r_1 * omega;
+        let lyapunov_dot_t115 = r_star_0 * lyapunov_dot_t114;
+        let lyapunov_dot_t116 = thrust_t0 * r_star_dot_0;
+        let lyapunov_dot_t117 = lyapunov_dot_t115 + lyapunov_dot_t116;
+        let lyapunov_dot_t118 = thrust_t0 * omega;
+        let lyapunov_dot_t119 = r_star_1 * lyapunov_dot_t118;
+        let lyapunov_dot_t120 = r_1 * r_star_dot_1;
+        let lyapunov_dot_t121 = lyapunov_dot_t120 - lyapunov_dot_t119;
+        let lyapunov_dot_t122 = lyapunov_dot_t121 - lyapunov_dot_t117;
+        let lyapunov_dot_t123 = lyapunov_z * force_dot_t243;
+        let lyapunov_dot_t124 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t125 = params.k * lyapunov_dot_t124;
+        let lyapunov_dot_t126 = lyapunov_dot_t125 + lyapunov_dot_t123;
+        let lyapunov_dot_t127 = lyapunov_z_2 * force_dot_t265;
+        let lyapunov_dot_t128 = e_v_1 * lyapunov_dot_t113;
+        let lyapunov_dot_t129 = params.k * lyapunov_dot_t128;
+        let lyapunov_dot_t130 = lyapunov_dot_t129 + lyapunov_dot_t127;
+        let lyapunov_dot_t131 = lyapunov_dot_t126 + lyapunov_dot_t130;
+        let lyapunov_dot_t132 = params.w * lyapunov_dot_t122;
+        let lyapunov_dot = lyapunov_dot_t131 - lyapunov_dot_t132;
+        let lyapunov_dot_formula_t0 = params.k_r * params.w;
+        let lyapunov_dot_formula_t1 = lyapunov_dot_formula_t0 * omega_t5;
+        let lyapunov_dot_formula_t2 = omega_t5 * lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = sigma * dv_pv_de_v2_0;
+        let lyapunov_dot_formula_t4 = params.k * u_sigma;
+        let lyapunov_dot_formula_t5 = u_sigma * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t7 = sigma_2 * dv_pv_de_v2_1;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t9 = u_sigma_2 * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t2;
+        let lyapunov_t0 = thrust_t0 * r_star_0;
+        let lyapunov_t1 = r_1 * r_star_1;
+        let lyapunov_t2 = lyapunov_t1 - lyapunov_t0;
+        let lyapunov_t3 = lyapunov_z * lyapunov_z;
+        let lyapunov_t4 = 0.5 * lyapunov_t3;
+        let lyapunov_t5 = params.k * sigma_int;
+        let lyapunov = lyapunov_t5 + lyapunov_t4;
+        let lyapunov_t6 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t7 = 0.5 * lyapunov_t6;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv2 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 1.0 - lyapunov_t2;
         let lyapunov_t10 = params.w * lyapunov_t9;
         let lyapunov_3 = v_pv2 + lyapunov_t10;
-        let lyapunov_dot_t114 = e_v_0 * lyapunov_dot_t56;
-        let lyapunov_dot_t115 = params.k * lyapunov_dot_t114;
-        let thrust_t1 = thrust_t0 * force_0;
-        let thrust_t2 = r_1 * force_1;
-        let thrust = thrust_t2 - thrust_t1;
-        let force_dot_t206 = thrust_t0 * thrust;
-        let force_dot_t207 = p_star[2][0] + force_dot_t206;
-        let force_dot_t208 = u_d_omega_t15 * force_dot_t207;
-        let force_dot_t209 = force_dot_t207 + force_dot_t208;
-        let force_dot_t210 = force_t1 - force_dot_t209;
-        let lyapunov_dot_t116 = lyapunov_z * force_dot_t210;
-        let lyapunov_dot_t117 = lyapunov_dot_t115 + lyapunov_dot_t116;
-        let lyapunov_dot_t118 = e_v_1 * lyapunov_dot_t113;
-        let lyapunov_dot_t119 = params.k * lyapunov_dot_t118;
-        let force_dot_t211 = r_1 * thrust;
-        let force_dot_t212 = force_dot_t211 - params.g;
-        let force_dot_t213 = force_dot_t212 - p_star[2][1];
-        let force_dot_t214 = u_d_omega_t31 * force_dot_t213;
-        let force_dot_t215 = force_dot_t213 + force_dot_t214;
-        let force_dot_t216 = force_t9 + force_dot_t215;
-        let lyapunov_dot_t120 = lyapunov_z_2 * force_dot_t216;
-        let lyapunov_dot_t121 = lyapunov_dot_t119 + lyapunov_dot_t120;
-        let lyapunov_dot_t122 = lyapunov_dot_t117 + lyapunov_dot_t121;
-        let omega_t0 = r_1 * r_star_0;
-        let omega_t1 = thrust_t0 * r_star_1;
-        let omega_t2 = omega_t0 + omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t217 = force_dot_t205 * force_dot_t216;
-        let force_dot_t218 = force_t11 * force_t9;
-        let force_dot_t228: f32 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t219 = psi_t9 * psi_t9;
-            let force_dot_t220 = psi_t6 * force_dot_t214;
-            let force_dot_t221 = psi_t6 * psi_t6;
-            let force_dot_t222 = force_t9 + force_dot_t213;
-            let force_dot_t223 = force_dot_t221 * force_dot_t222;
-            let force_dot_t224 = omega_5_excess_2 * force_dot_t223;
-            let force_dot_t225 = force_dot_t220 - force_dot_t224;
-            let force_dot_t226 = force_dot_t219 * force_dot_t225;
-            let force_dot_t227 = -force_dot_t226;
-            force_dot_t227
-        };
-        let force_dot_t229 = params.k * force_dot_t228;
-        let force_dot_t230 = u_sigma_2 * force_dot_t229;
-        let force_dot_t231 = force_dot_t218 + force_dot_t230;
-        let force_dot_t232 = force_t8 * force_dot_t231;
-        let force_dot_t233 = force_t8 * force_t8;
-        let force_dot_t234 = force_dot_t137 * force_dot_t213;
-        let force_dot_t235 = force_dot_t233 * force_dot_t234;
-        let force_dot_t236 = force_t12 * force_dot_t235;
-        let force_dot_t237 = force_dot_t232 - force_dot_t236;
-        let force_dot_t238 = force_dot_t217 + force_dot_t237;
-        let force_dot_t239 = force_t9 * force_dot_t235;
-        let force_dot_t240 = e_v_1 * force_dot_t115;
-        let force_dot_t241 = e_v_1 * force_dot_t240;
-        let force_dot_t242 = u_d_sigma_2 * force_dot_t213;
-        let force_dot_t243 = force_dot_t241 + force_dot_t242;
-        let force_dot_t244 = force_t8 * force_dot_t243;
-        let force_dot_t245 = force_dot_t244 - force_dot_t239;
-        let force_dot_t246 = force_dot_t238 + force_dot_t245;
-        let force_dot_1 = p_star[3][1] - force_dot_t246;
-        let r_star_dot_t0 = r_star_t4 * force_dot_1;
-        let r_star_dot_t1 = r_star_t4 * r_star_t4;
-        let force_dot_t247 = force_dot_t171 * force_dot_t210;
-        let force_dot_t248 = force_t3 * force_t1;
-        let force_dot_t257: f32 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t249 = psi_t4 * psi_t4;
-            let force_dot_t250 = psi_t1 * force_dot_t208;
-            let force_dot_t251 = psi_t1 * psi_t1;
-            let force_dot_t252 = force_t1 - force_dot_t207;
-            let force_dot_t253 = force_dot_t251 * force_dot_t252;
-            let force_dot_t254 = omega_5_excess * force_dot_t253;
-            let force_dot_t255 = force_dot_t250 + force_dot_t254;
-            let force_dot_t256 = force_dot_t249 * force_dot_t255;
-            force_dot_t256
-        };
-        let force_dot_t258 = params.k * force_dot_t257;
-        let force_dot_t259 = u_sigma * force_dot_t258;
-        let force_dot_t260 = force_dot_t248 + force_dot_t259;
-        let force_dot_t261 = force_t0 * force_dot_t260;
-        let force_dot_t262 = force_t0 * force_t0;
-        let force_dot_t263 = force_dot_t68 * force_dot_t207;
-        let force_dot_t264 = force_dot_t262 * force_dot_t263;
-        let force_dot_t265 = force_t4 * force_dot_t264;
-        let force_dot_t266 = force_dot_t261 + force_dot_t265;
-        let force_dot_t267 = force_dot_t247 + force_dot_t266;
-        let force_dot_t268 = force_t1 * force_dot_t264;
-        let force_dot_t269 = e_v_0 * force_dot_t46;
-        let force_dot_t270 = e_v_0 * force_dot_t269;
-        let force_dot_t271 = u_d_sigma * force_dot_t207;
-        let force_dot_t272 = force_dot_t270 - force_dot_t271;
-        let force_dot_t273 = force_t0 * force_dot_t272;
-        let force_dot_t274 = force_dot_t268 + force_dot_t273;
-        let force_dot_t275 = force_dot_t267 + force_dot_t274;
-        let force_dot_0 = p_star[3][0] - force_dot_t275;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = r_star_t4 * r_star_dot_t4;
-        let r_star_dot_t6 = r_star_dot_t1 * r_star_dot_t5;
-        let r_star_dot_t7 = force_1 * r_star_dot_t6;
-        let r_star_dot_1 = r_star_dot_t0 - r_star_dot_t7;
-        let omega_t4 = r_star_0 * r_star_dot_1;
-        let r_star_dot_t8 = r_star_t4 * force_dot_0;
-        let r_star_dot_t9 = force_0 * r_star_dot_t6;
-        let r_star_dot_0 = r_star_dot_t8 - r_star_dot_t9;
-        let omega_t5 = r_star_1 * r_star_dot_0;
-        let omega_t6 = omega_t5 - omega_t4;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t3 / params.w;
-        let dv_pv_de_v2_0 = u_d_omega * lyapunov_z;
-        let omega_t9 = r_1 * dv_pv_de_v2_0;
-        let dv_pv_de_v2_1 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t10 = thrust_t0 * dv_pv_de_v2_1;
-        let omega_t11 = omega_t9 + omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega = omega_t12 - omega_t7;
-        let lyapunov_dot_t123 = r_1 * omega;
-        let lyapunov_dot_t124 = r_star_0 * lyapunov_dot_t123;
-        let lyapunov_dot_t125 = thrust_t0 * r_star_dot_0;
-        let lyapunov_dot_t126 = lyapunov_dot_t124 + lyapunov_dot_t125;
-        let lyapunov_dot_t127 = thrust_t0 * omega;
-        let lyapunov_dot_t128 = r_star_1 * lyapunov_dot_t127;
-        let lyapunov_dot_t129 = r_1 * r_star_dot_1;
-        let lyapunov_dot_t130 = lyapunov_dot_t129 - lyapunov_dot_t128;
-        let lyapunov_dot_t131 = lyapunov_dot_t130 - lyapunov_dot_t126;
-        let lyapunov_dot_t132 = params.w * lyapunov_dot_t131;
-        let lyapunov_dot = lyapunov_dot_t122 - lyapunov_dot_t132;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma;
-        let lyapunov_dot_formula_t1 = u_sigma * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma * dv_pv_de_v2_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t5 = u_sigma_2 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_2 * dv_pv_de_v2_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k_r * params.w;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 * omega_t2;
-        let lyapunov_dot_formula_t11 = omega_t2 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t11;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1],

@@ -210,248 +210,248 @@ pub mod linear {
         state: &State<f64>,
         p_star: &[[f64; 3]; 4],
     ) -> Outputs<f64> {
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let force_t0 = e_p_2 * params.k1;
-        let e_v_2 = state.v[2] - p_star[1][2];
-        let force_t1 = params.k2 * e_v_2;
-        let force_t2 = force_t0 + force_t1;
-        let force_t3 = params.g - force_t2;
-        let force_2 = p_star[2][2] + force_t3;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let force_t4 = e_p_0 * params.k1;
+        let force_t0 = e_p_0 * params.k1;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let force_t5 = params.k2 * e_v_0;
-        let force_t6 = force_t4 + force_t5;
-        let force_0 = p_star[2][0] - force_t6;
-        let r_star_t0 = force_0 * force_0;
+        let force_t1 = params.k2 * e_v_0;
+        let force_t2 = force_t0 + force_t1;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let force_t7 = e_p_1 * params.k1;
+        let force_t3 = e_p_1 * params.k1;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let force_t8 = params.k2 * e_v_1;
-        let force_t9 = force_t7 + force_t8;
-        let force_1 = p_star[2][1] - force_t9;
+        let force_t4 = params.k2 * e_v_1;
+        let force_t5 = force_t3 + force_t4;
+        let force_1 = p_star[2][1] - force_t5;
+        let force_0 = p_star[2][0] - force_t2;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let force_t6 = e_p_2 * params.k1;
+        let e_v_2 = state.v[2] - p_star[1][2];
+        let force_t7 = params.k2 * e_v_2;
+        let force_t8 = force_t6 + force_t7;
+        let force_t9 = params.g - force_t8;
+        let force_2 = p_star[2][2] + force_t9;
+        let thrust_t3 = state.rot[8] * force_2;
+        let thrust = thrust_t2 + thrust_t3;
+        let force_dot_t0 = state.rot[2] * thrust;
+        let force_dot_t1 = force_dot_t0 - p_star[2][0];
+        let force_dot_t2 = params.k2 * force_dot_t1;
+        let force_dot_t3 = params.k1 * e_v_0;
+        let force_dot_t4 = force_dot_t3 + force_dot_t2;
+        let force_dot_t5 = state.rot[5] * thrust;
+        let force_dot_t6 = force_dot_t5 - p_star[2][1];
+        let force_dot_t7 = params.k2 * force_dot_t6;
+        let force_dot_t8 = params.k1 * e_v_1;
+        let force_dot_t9 = force_dot_t8 + force_dot_t7;
+        let force_dot_1 = p_star[3][1] - force_dot_t9;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t10 = state.rot[8] * thrust;
+        let force_dot_t11 = force_dot_t10 - params.g;
+        let force_dot_t12 = force_dot_t11 - p_star[2][2];
+        let force_dot_t13 = params.k2 * force_dot_t12;
+        let force_dot_t14 = params.k1 * e_v_2;
+        let force_dot_t15 = force_dot_t14 + force_dot_t13;
+        let force_dot_2 = p_star[3][2] - force_dot_t15;
+        let r_star_dot_t3 = force_2 * force_dot_2;
+        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = force_2 * force_2;
         let r_star_t4 = r_star_t2 + r_star_t3;
         let r_star_t5 = libm::sqrt(r_star_t4);
         let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
+        let r_star_0 = force_0 * r_star_t6;
         let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
         let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t0 = params.k1 * e_v_2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
-        let thrust_t3 = state.rot[8] * force_2;
-        let thrust = thrust_t2 + thrust_t3;
-        let force_dot_t1 = state.rot[8] * thrust;
-        let force_dot_t2 = force_dot_t1 - params.g;
-        let force_dot_t3 = force_dot_t2 - p_star[2][2];
-        let force_dot_t4 = params.k2 * force_dot_t3;
-        let force_dot_t5 = force_dot_t0 + force_dot_t4;
-        let force_dot_2 = p_star[3][2] - force_dot_t5;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t6 = params.k1 * e_v_0;
-        let force_dot_t7 = state.rot[2] * thrust;
-        let force_dot_t8 = force_dot_t7 - p_star[2][0];
-        let force_dot_t9 = params.k2 * force_dot_t8;
-        let force_dot_t10 = force_dot_t6 + force_dot_t9;
-        let force_dot_0 = p_star[3][0] - force_dot_t10;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t11 = params.k1 * e_v_1;
-        let force_dot_t12 = state.rot[5] * thrust;
-        let force_dot_t13 = force_dot_t12 - p_star[2][1];
-        let force_dot_t14 = params.k2 * force_dot_t13;
-        let force_dot_t15 = force_dot_t11 + force_dot_t14;
-        let force_dot_1 = p_star[3][1] - force_dot_t15;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
         let lyapunov_w1_t0 = 2.0 * params.k1;
         let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let dv_pv_de_v3_t0 = e_p_2 * lyapunov_w1;
+        let dv_pv_de_v3_t0 = e_p_0 * lyapunov_w1;
         let lyapunov_w2 = 1.0 / params.k1;
-        let dv_pv_de_v3_t1 = lyapunov_w2 * e_v_2;
-        let dv_pv_de_v3_2 = dv_pv_de_v3_t0 + dv_pv_de_v3_t1;
-        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
-        let dv_pv_de_v3_t2 = e_p_1 * lyapunov_w1;
-        let dv_pv_de_v3_t3 = lyapunov_w2 * e_v_1;
-        let dv_pv_de_v3_1 = dv_pv_de_v3_t2 + dv_pv_de_v3_t3;
-        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
-        let omega_t11 = omega_t9 - omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
+        let dv_pv_de_v3_t1 = lyapunov_w2 * e_v_0;
+        let dv_pv_de_v3_0 = dv_pv_de_v3_t0 + dv_pv_de_v3_t1;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let dv_pv_de_v3_t2 = e_p_2 * lyapunov_w1;
+        let dv_pv_de_v3_t3 = lyapunov_w2 * e_v_2;
+        let dv_pv_de_v3_2 = dv_pv_de_v3_t2 + dv_pv_de_v3_t3;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
-        let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_t4 = e_p_0 * lyapunov_w1;
-        let dv_pv_de_v3_t5 = lyapunov_w2 * e_v_0;
-        let dv_pv_de_v3_0 = dv_pv_de_v3_t4 + dv_pv_de_v3_t5;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_dot_t12 = r_star_t6 * force_dot_1;
+        let r_star_dot_t13 = force_1 * r_star_dot_t7;
+        let r_star_dot_1 = r_star_dot_t12 - r_star_dot_t13;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let omega_t22 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_t4 = e_p_1 * lyapunov_w1;
+        let dv_pv_de_v3_t5 = lyapunov_w2 * e_v_1;
+        let dv_pv_de_v3_1 = dv_pv_de_v3_t4 + dv_pv_de_v3_t5;
+        let omega_t23 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t24 = omega_t22 - omega_t23;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t40 = omega_t38 - omega_t39;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = e_p_0 * e_p_0;
-        let lyapunov_t1 = 0.5 * lyapunov_t0;
-        let lyapunov_t2 = dv_pv_de_v3_t4 * e_v_0;
-        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
-        let lyapunov_t4 = e_v_0 * dv_pv_de_v3_t5;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov = lyapunov_t3 + lyapunov_t5;
-        let lyapunov_t6 = e_p_1 * e_p_1;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t0 = state.rot[0] * omega_1;
+        let lyapunov_dot_t1 = state.rot[1] * omega_0;
+        let lyapunov_dot_t2 = lyapunov_dot_t0 - lyapunov_dot_t1;
+        let lyapunov_dot_t3 = r_star_0 * lyapunov_dot_t2;
+        let lyapunov_dot_t4 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+        let lyapunov_dot_t6 = state.rot[3] * omega_1;
+        let lyapunov_dot_t7 = state.rot[4] * omega_0;
+        let lyapunov_dot_t8 = lyapunov_dot_t6 - lyapunov_dot_t7;
+        let lyapunov_dot_t9 = r_star_1 * lyapunov_dot_t8;
+        let lyapunov_dot_t10 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+        let lyapunov_dot_t12 = lyapunov_dot_t5 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = state.rot[6] * omega_1;
+        let lyapunov_dot_t14 = state.rot[7] * omega_0;
+        let lyapunov_dot_t15 = lyapunov_dot_t13 - lyapunov_dot_t14;
+        let lyapunov_dot_t16 = r_star_2 * lyapunov_dot_t15;
+        let lyapunov_dot_t17 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t18 = lyapunov_dot_t16 + lyapunov_dot_t17;
+        let lyapunov_dot_t19 = lyapunov_dot_t12 + lyapunov_dot_t18;
+        let lyapunov_dot_t20 = lyapunov_w2 * force_dot_t1;
+        let lyapunov_dot_t21 = e_v_0 * lyapunov_dot_t20;
+        let lyapunov_dot_t22 = force_dot_t1 * dv_pv_de_v3_t1;
+        let lyapunov_dot_t23 = lyapunov_dot_t22 + lyapunov_dot_t21;
+        let lyapunov_dot_t24 = dv_pv_de_v3_t0 * force_dot_t1;
+        let lyapunov_dot_t25 = lyapunov_w1 * e_v_0;
+        let lyapunov_dot_t26 = e_v_0 * lyapunov_dot_t25;
+        let lyapunov_dot_t27 = lyapunov_dot_t26 + lyapunov_dot_t24;
+        let lyapunov_dot_t28 = e_p_0 * e_v_0;
+        let lyapunov_dot_t29 = lyapunov_dot_t28 + lyapunov_dot_t27;
+        let lyapunov_dot_t30 = 0.5 * lyapunov_dot_t23;
+        let lyapunov_dot_t31 = lyapunov_dot_t29 + lyapunov_dot_t30;
+        let lyapunov_dot_t32 = lyapunov_w2 * force_dot_t6;
+        let lyapunov_dot_t33 = e_v_1 * lyapunov_dot_t32;
+        let lyapunov_dot_t34 = force_dot_t6 * dv_pv_de_v3_t5;
+        let lyapunov_dot_t35 = lyapunov_dot_t34 + lyapunov_dot_t33;
+        let lyapunov_dot_t36 = dv_pv_de_v3_t4 * force_dot_t6;
+        let lyapunov_dot_t37 = lyapunov_w1 * e_v_1;
+        let lyapunov_dot_t38 = e_v_1 * lyapunov_dot_t37;
+        let lyapunov_dot_t39 = lyapunov_dot_t38 + lyapunov_dot_t36;
+        let lyapunov_dot_t40 = e_p_1 * e_v_1;
+        let lyapunov_dot_t41 = lyapunov_dot_t40 + lyapunov_dot_t39;
+        let lyapunov_dot_t42 = 0.5 * lyapunov_dot_t35;
+        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
+        let lyapunov_dot_t44 = lyapunov_dot_t31 + lyapunov_dot_t43;
+        let lyapunov_dot_t45 = lyapunov_w2 * force_dot_t12;
+        let lyapunov_dot_t46 = e_v_2 * lyapunov_dot_t45;
+        let lyapunov_dot_t47 = force_dot_t12 * dv_pv_de_v3_t3;
+        let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
+        let lyapunov_dot_t49 = dv_pv_de_v3_t2 * force_dot_t12;
+        let lyapunov_dot_t50 = lyapunov_w1 * e_v_2;
+        let lyapunov_dot_t51 = e_v_2 * lyapunov_dot_t50;
+        let lyapunov_dot_t52 = lyapunov_dot_t51 + lyapunov_dot_t49;
+        let lyapunov_dot_t53 = e_p_2 * e_v_2;
+        let lyapunov_dot_t54 = lyapunov_dot_t53 + lyapunov_dot_t52;
+        let lyapunov_dot_t55 = 0.5 * lyapunov_dot_t48;
+        let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
+        let lyapunov_dot_t57 = lyapunov_dot_t44 + lyapunov_dot_t56;
+        let lyapunov_dot_t58 = params.w * lyapunov_dot_t19;
+        let lyapunov_dot = lyapunov_dot_t57 - lyapunov_dot_t58;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = dv_pv_de_v3_t2 * e_v_2;
+        let lyapunov_t6 = e_p_2 * e_p_2;
         let lyapunov_t7 = 0.5 * lyapunov_t6;
-        let lyapunov_t8 = dv_pv_de_v3_t2 * e_v_1;
-        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
-        let lyapunov_t10 = e_v_1 * dv_pv_de_v3_t3;
-        let lyapunov_t11 = 0.5 * lyapunov_t10;
-        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
-        let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t12 = e_p_2 * e_p_2;
+        let lyapunov_t8 = lyapunov_t7 + lyapunov_t5;
+        let lyapunov_t9 = e_v_2 * dv_pv_de_v3_t3;
+        let lyapunov_t10 = 0.5 * lyapunov_t9;
+        let lyapunov = lyapunov_t8 + lyapunov_t10;
+        let lyapunov_t11 = dv_pv_de_v3_t0 * e_v_0;
+        let lyapunov_t12 = e_p_0 * e_p_0;
         let lyapunov_t13 = 0.5 * lyapunov_t12;
-        let lyapunov_t14 = dv_pv_de_v3_t0 * e_v_2;
-        let lyapunov_t15 = lyapunov_t13 + lyapunov_t14;
-        let lyapunov_t16 = e_v_2 * dv_pv_de_v3_t1;
-        let lyapunov_t17 = 0.5 * lyapunov_t16;
-        let lyapunov_3 = lyapunov_t15 + lyapunov_t17;
-        let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t18 = state.rot[2] * r_star_0;
-        let lyapunov_t19 = state.rot[5] * r_star_1;
-        let lyapunov_t20 = lyapunov_t18 + lyapunov_t19;
-        let lyapunov_t21 = state.rot[8] * r_star_2;
-        let lyapunov_t22 = lyapunov_t20 + lyapunov_t21;
-        let lyapunov_t23 = 1.0 - lyapunov_t22;
+        let lyapunov_t14 = lyapunov_t13 + lyapunov_t11;
+        let lyapunov_t15 = e_v_0 * dv_pv_de_v3_t1;
+        let lyapunov_t16 = 0.5 * lyapunov_t15;
+        let lyapunov_2 = lyapunov_t14 + lyapunov_t16;
+        let lyapunov_t17 = dv_pv_de_v3_t4 * e_v_1;
+        let lyapunov_t18 = e_p_1 * e_p_1;
+        let lyapunov_t19 = 0.5 * lyapunov_t18;
+        let lyapunov_t20 = lyapunov_t19 + lyapunov_t17;
+        let lyapunov_t21 = e_v_1 * dv_pv_de_v3_t5;
+        let lyapunov_t22 = 0.5 * lyapunov_t21;
+        let lyapunov_3 = lyapunov_t20 + lyapunov_t22;
+        let v_pv3_t0 = lyapunov_2 + lyapunov_3;
+        let v_pv3 = v_pv3_t0 + lyapunov;
+        let lyapunov_t23 = 1.0 - lyapunov_t4;
         let lyapunov_t24 = params.w * lyapunov_t23;
         let lyapunov_4 = v_pv3 + lyapunov_t24;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
-        let lyapunov_dot_t3 = dv_pv_de_v3_t4 * force_dot_t8;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t8 * dv_pv_de_v3_t5;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t8;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let lyapunov_dot_t15 = dv_pv_de_v3_t2 * force_dot_t13;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t13 * dv_pv_de_v3_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t13;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
-        let lyapunov_dot_t25 = e_p_2 * e_v_2;
-        let lyapunov_dot_t26 = lyapunov_w1 * e_v_2;
-        let lyapunov_dot_t27 = e_v_2 * lyapunov_dot_t26;
-        let lyapunov_dot_t28 = dv_pv_de_v3_t0 * force_dot_t3;
-        let lyapunov_dot_t29 = lyapunov_dot_t27 + lyapunov_dot_t28;
-        let lyapunov_dot_t30 = lyapunov_dot_t25 + lyapunov_dot_t29;
-        let lyapunov_dot_t31 = force_dot_t3 * dv_pv_de_v3_t1;
-        let lyapunov_dot_t32 = lyapunov_w2 * force_dot_t3;
-        let lyapunov_dot_t33 = e_v_2 * lyapunov_dot_t32;
-        let lyapunov_dot_t34 = lyapunov_dot_t31 + lyapunov_dot_t33;
-        let lyapunov_dot_t35 = 0.5 * lyapunov_dot_t34;
-        let lyapunov_dot_t36 = lyapunov_dot_t30 + lyapunov_dot_t35;
-        let lyapunov_dot_t37 = lyapunov_dot_t24 + lyapunov_dot_t36;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t38 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t39 = state.rot[1] * omega_0;
-        let lyapunov_dot_t40 = lyapunov_dot_t38 - lyapunov_dot_t39;
-        let lyapunov_dot_t41 = r_star_0 * lyapunov_dot_t40;
-        let lyapunov_dot_t42 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = state.rot[3] * omega_1;
-        let lyapunov_dot_t45 = state.rot[4] * omega_0;
-        let lyapunov_dot_t46 = lyapunov_dot_t44 - lyapunov_dot_t45;
-        let lyapunov_dot_t47 = r_star_1 * lyapunov_dot_t46;
-        let lyapunov_dot_t48 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t49 = lyapunov_dot_t47 + lyapunov_dot_t48;
-        let lyapunov_dot_t50 = lyapunov_dot_t43 + lyapunov_dot_t49;
-        let lyapunov_dot_t51 = state.rot[6] * omega_1;
-        let lyapunov_dot_t52 = state.rot[7] * omega_0;
-        let lyapunov_dot_t53 = lyapunov_dot_t51 - lyapunov_dot_t52;
-        let lyapunov_dot_t54 = r_star_2 * lyapunov_dot_t53;
-        let lyapunov_dot_t55 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
-        let lyapunov_dot_t57 = lyapunov_dot_t50 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = params.w * lyapunov_dot_t57;
-        let lyapunov_dot = lyapunov_dot_t37 - lyapunov_dot_t58;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
         let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k2 * lyapunov_3;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
         let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
         let lyapunov_dot_formula_t5 = params.k_r * params.w;
-        let lyapunov_dot_formula_t6 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t7 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t8 = params.k2 * lyapunov_3;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t7 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = params.k2 * lyapunov;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t6;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -472,248 +472,248 @@ pub mod linear {
         state: &State<f32>,
         p_star: &[[f32; 3]; 4],
     ) -> Outputs<f32> {
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let force_t0 = e_p_2 * params.k1;
-        let e_v_2 = state.v[2] - p_star[1][2];
-        let force_t1 = params.k2 * e_v_2;
-        let force_t2 = force_t0 + force_t1;
-        let force_t3 = params.g - force_t2;
-        let force_2 = p_star[2][2] + force_t3;
         let e_p_0 = state.p[0] - p_star[0][0];
-        let force_t4 = e_p_0 * params.k1;
+        let force_t0 = e_p_0 * params.k1;
         let e_v_0 = state.v[0] - p_star[1][0];
-        let force_t5 = params.k2 * e_v_0;
-        let force_t6 = force_t4 + force_t5;
-        let force_0 = p_star[2][0] - force_t6;
-        let r_star_t0 = force_0 * force_0;
+        let force_t1 = params.k2 * e_v_0;
+        let force_t2 = force_t0 + force_t1;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let force_t7 = e_p_1 * params.k1;
+        let force_t3 = e_p_1 * params.k1;
         let e_v_1 = state.v[1] - p_star[1][1];
-        let force_t8 = params.k2 * e_v_1;
-        let force_t9 = force_t7 + force_t8;
-        let force_1 = p_star[2][1] - force_t9;
+        let force_t4 = params.k2 * e_v_1;
+        let force_t5 = force_t3 + force_t4;
+        let force_1 = p_star[2][1] - force_t5;
+        let force_0 = p_star[2][0] - force_t2;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let force_t6 = e_p_2 * params.k1;
+        let e_v_2 = state.v[2] - p_star[1][2];
+        let force_t7 = params.k2 * e_v_2;
+        let force_t8 = force_t6 + force_t7;
+        let force_t9 = params.g - force_t8;
+        let force_2 = p_star[2][2] + force_t9;
+        let thrust_t3 = state.rot[8] * force_2;
+        let thrust = thrust_t2 + thrust_t3;
+        let force_dot_t0 = state.rot[2] * thrust;
+        let force_dot_t1 = force_dot_t0 - p_star[2][0];
+        let force_dot_t2 = params.k2 * force_dot_t1;
+        let force_dot_t3 = params.k1 * e_v_0;
+        let force_dot_t4 = force_dot_t3 + force_dot_t2;
+        let force_dot_t5 = state.rot[5] * thrust;
+        let force_dot_t6 = force_dot_t5 - p_star[2][1];
+        let force_dot_t7 = params.k2 * force_dot_t6;
+        let force_dot_t8 = params.k1 * e_v_1;
+        let force_dot_t9 = force_dot_t8 + force_dot_t7;
+        let force_dot_1 = p_star[3][1] - force_dot_t9;
+        let force_dot_0 = p_star[3][0] - force_dot_t4;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t10 = state.rot[8] * thrust;
+        let force_dot_t11 = force_dot_t10 - params.g;
+        let force_dot_t12 = force_dot_t11 - p_star[2][2];
+        let force_dot_t13 = params.k2 * force_dot_t12;
+        let force_dot_t14 = params.k1 * e_v_2;
+        let force_dot_t15 = force_dot_t14 + force_dot_t13;
+        let force_dot_2 = p_star[3][2] - force_dot_t15;
+        let r_star_dot_t3 = force_2 * force_dot_2;
+        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = force_2 * force_2;
         let r_star_t4 = r_star_t2 + r_star_t3;
         let r_star_t5 = libm::sqrtf(r_star_t4);
         let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
+        let r_star_0 = force_0 * r_star_t6;
         let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
         let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t0 = params.k1 * e_v_2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
-        let thrust_t3 = state.rot[8] * force_2;
-        let thrust = thrust_t2 + thrust_t3;
-        let force_dot_t1 = state.rot[8] * thrust;
-        let force_dot_t2 = force_dot_t1 - params.g;
-        let force_dot_t3 = force_dot_t2 - p_star[2][2];
-        let force_dot_t4 = params.k2 * force_dot_t3;
-        let force_dot_t5 = force_dot_t0 + force_dot_t4;
-        let force_dot_2 = p_star[3][2] - force_dot_t5;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t6 = params.k1 * e_v_0;
-        let force_dot_t7 = state.rot[2] * thrust;
-        let force_dot_t8 = force_dot_t7 - p_star[2][0];
-        let force_dot_t9 = params.k2 * force_dot_t8;
-        let force_dot_t10 = force_dot_t6 + force_dot_t9;
-        let force_dot_0 = p_star[3][0] - force_dot_t10;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t11 = params.k1 * e_v_1;
-        let force_dot_t12 = state.rot[5] * thrust;
-        let force_dot_t13 = force_dot_t12 - p_star[2][1];
-        let force_dot_t14 = params.k2 * force_dot_t13;
-        let force_dot_t15 = force_dot_t11 + force_dot_t14;
-        let force_dot_1 = p_star[3][1] - force_dot_t15;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
         let lyapunov_w1_t0 = 2.0 * params.k1;
         let lyapunov_w1 = params.k2 / lyapunov_w1_t0;
-        let dv_pv_de_v3_t0 = e_p_2 * lyapunov_w1;
+        let dv_pv_de_v3_t0 = e_p_0 * lyapunov_w1;
         let lyapunov_w2 = 1.0 / params.k1;
-        let dv_pv_de_v3_t1 = lyapunov_w2 * e_v_2;
-        let dv_pv_de_v3_2 = dv_pv_de_v3_t0 + dv_pv_de_v3_t1;
-        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
-        let dv_pv_de_v3_t2 = e_p_1 * lyapunov_w1;
-        let dv_pv_de_v3_t3 = lyapunov_w2 * e_v_1;
-        let dv_pv_de_v3_1 = dv_pv_de_v3_t2 + dv_pv_de_v3_t3;
-        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
-        let omega_t11 = omega_t9 - omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
+        let dv_pv_de_v3_t1 = lyapunov_w2 * e_v_0;
+        let dv_pv_de_v3_0 = dv_pv_de_v3_t0 + dv_pv_de_v3_t1;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let dv_pv_de_v3_t2 = e_p_2 * lyapunov_w1;
+        let dv_pv_de_v3_t3 = lyapunov_w2 * e_v_2;
+        let dv_pv_de_v3_2 = dv_pv_de_v3_t2 + dv_pv_de_v3_t3;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
         let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
-        let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_t4 = e_p_0 * lyapunov_w1;
-        let dv_pv_de_v3_t5 = lyapunov_w2 * e_v_0;
-        let dv_pv_de_v3_0 = dv_pv_de_v3_t4 + dv_pv_de_v3_t5;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_dot_t12 = r_star_t6 * force_dot_1;
+        let r_star_dot_t13 = force_1 * r_star_dot_t7;
+        let r_star_dot_1 = r_star_dot_t12 - r_star_dot_t13;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let omega_t22 = state.rot[5] * dv_pv_de_v3_2;
+        let dv_pv_de_v3_t4 = e_p_1 * lyapunov_w1;
+        let dv_pv_de_v3_t5 = lyapunov_w2 * e_v_1;
+        let dv_pv_de_v3_1 = dv_pv_de_v3_t4 + dv_pv_de_v3_t5;
+        let omega_t23 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t24 = omega_t22 - omega_t23;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t40 = omega_t38 - omega_t39;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = e_p_0 * e_p_0;
-        let lyapunov_t1 = 0.5 * lyapunov_t0;
-        let lyapunov_t2 = dv_pv_de_v3_t4 * e_v_0;
-        let lyapunov_t3 = lyapunov_t1 + lyapunov_t2;
-        let lyapunov_t4 = e_v_0 * dv_pv_de_v3_t5;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov = lyapunov_t3 + lyapunov_t5;
-        let lyapunov_t6 = e_p_1 * e_p_1;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t0 = state.rot[0] * omega_1;
+        let lyapunov_dot_t1 = state.rot[1] * omega_0;
+        let lyapunov_dot_t2 = lyapunov_dot_t0 - lyapunov_dot_t1;
+        let lyapunov_dot_t3 = r_star_0 * lyapunov_dot_t2;
+        let lyapunov_dot_t4 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+        let lyapunov_dot_t6 = state.rot[3] * omega_1;
+        let lyapunov_dot_t7 = state.rot[4] * omega_0;
+        let lyapunov_dot_t8 = lyapunov_dot_t6 - lyapunov_dot_t7;
+        let lyapunov_dot_t9 = r_star_1 * lyapunov_dot_t8;
+        let lyapunov_dot_t10 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+        let lyapunov_dot_t12 = lyapunov_dot_t5 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = state.rot[6] * omega_1;
+        let lyapunov_dot_t14 = state.rot[7] * omega_0;
+        let lyapunov_dot_t15 = lyapunov_dot_t13 - lyapunov_dot_t14;
+        let lyapunov_dot_t16 = r_star_2 * lyapunov_dot_t15;
+        let lyapunov_dot_t17 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t18 = lyapunov_dot_t16 + lyapunov_dot_t17;
+        let lyapunov_dot_t19 = lyapunov_dot_t12 + lyapunov_dot_t18;
+        let lyapunov_dot_t20 = lyapunov_w2 * force_dot_t1;
+        let lyapunov_dot_t21 = e_v_0 * lyapunov_dot_t20;
+        let lyapunov_dot_t22 = force_dot_t1 * dv_pv_de_v3_t1;
+        let lyapunov_dot_t23 = lyapunov_dot_t22 + lyapunov_dot_t21;
+        let lyapunov_dot_t24 = dv_pv_de_v3_t0 * force_dot_t1;
+        let lyapunov_dot_t25 = lyapunov_w1 * e_v_0;
+        let lyapunov_dot_t26 = e_v_0 * lyapunov_dot_t25;
+        let lyapunov_dot_t27 = lyapunov_dot_t26 + lyapunov_dot_t24;
+        let lyapunov_dot_t28 = e_p_0 * e_v_0;
+        let lyapunov_dot_t29 = lyapunov_dot_t28 + lyapunov_dot_t27;
+        let lyapunov_dot_t30 = 0.5 * lyapunov_dot_t23;
+        let lyapunov_dot_t31 = lyapunov_dot_t29 + lyapunov_dot_t30;
+        let lyapunov_dot_t32 = lyapunov_w2 * force_dot_t6;
+        let lyapunov_dot_t33 = e_v_1 * lyapunov_dot_t32;
+        let lyapunov_dot_t34 = force_dot_t6 * dv_pv_de_v3_t5;
+        let lyapunov_dot_t35 = lyapunov_dot_t34 + lyapunov_dot_t33;
+        let lyapunov_dot_t36 = dv_pv_de_v3_t4 * force_dot_t6;
+        let lyapunov_dot_t37 = lyapunov_w1 * e_v_1;
+        let lyapunov_dot_t38 = e_v_1 * lyapunov_dot_t37;
+        let lyapunov_dot_t39 = lyapunov_dot_t38 + lyapunov_dot_t36;
+        let lyapunov_dot_t40 = e_p_1 * e_v_1;
+        let lyapunov_dot_t41 = lyapunov_dot_t40 + lyapunov_dot_t39;
+        let lyapunov_dot_t42 = 0.5 * lyapunov_dot_t35;
+        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
+        let lyapunov_dot_t44 = lyapunov_dot_t31 + lyapunov_dot_t43;
+        let lyapunov_dot_t45 = lyapunov_w2 * force_dot_t12;
+        let lyapunov_dot_t46 = e_v_2 * lyapunov_dot_t45;
+        let lyapunov_dot_t47 = force_dot_t12 * dv_pv_de_v3_t3;
+        let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
+        let lyapunov_dot_t49 = dv_pv_de_v3_t2 * force_dot_t12;
+        let lyapunov_dot_t50 = lyapunov_w1 * e_v_2;
+        let lyapunov_dot_t51 = e_v_2 * lyapunov_dot_t50;
+        let lyapunov_dot_t52 = lyapunov_dot_t51 + lyapunov_dot_t49;
+        let lyapunov_dot_t53 = e_p_2 * e_v_2;
+        let lyapunov_dot_t54 = lyapunov_dot_t53 + lyapunov_dot_t52;
+        let lyapunov_dot_t55 = 0.5 * lyapunov_dot_t48;
+        let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
+        let lyapunov_dot_t57 = lyapunov_dot_t44 + lyapunov_dot_t56;
+        let lyapunov_dot_t58 = params.w * lyapunov_dot_t19;
+        let lyapunov_dot = lyapunov_dot_t57 - lyapunov_dot_t58;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = dv_pv_de_v3_t2 * e_v_2;
+        let lyapunov_t6 = e_p_2 * e_p_2;
         let lyapunov_t7 = 0.5 * lyapunov_t6;
-        let lyapunov_t8 = dv_pv_de_v3_t2 * e_v_1;
-        let lyapunov_t9 = lyapunov_t7 + lyapunov_t8;
-        let lyapunov_t10 = e_v_1 * dv_pv_de_v3_t3;
-        let lyapunov_t11 = 0.5 * lyapunov_t10;
-        let lyapunov_2 = lyapunov_t9 + lyapunov_t11;
-        let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t12 = e_p_2 * e_p_2;
+        let lyapunov_t8 = lyapunov_t7 + lyapunov_t5;
+        let lyapunov_t9 = e_v_2 * dv_pv_de_v3_t3;
+        let lyapunov_t10 = 0.5 * lyapunov_t9;
+        let lyapunov = lyapunov_t8 + lyapunov_t10;
+        let lyapunov_t11 = dv_pv_de_v3_t0 * e_v_0;
+        let lyapunov_t12 = e_p_0 * e_p_0;
         let lyapunov_t13 = 0.5 * lyapunov_t12;
-        let lyapunov_t14 = dv_pv_de_v3_t0 * e_v_2;
-        let lyapunov_t15 = lyapunov_t13 + lyapunov_t14;
-        let lyapunov_t16 = e_v_2 * dv_pv_de_v3_t1;
-        let lyapunov_t17 = 0.5 * lyapunov_t16;
-        let lyapunov_3 = lyapunov_t15 + lyapunov_t17;
-        let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t18 = state.rot[2] * r_star_0;
-        let lyapunov_t19 = state.rot[5] * r_star_1;
-        let lyapunov_t20 = lyapunov_t18 + lyapunov_t19;
-        let lyapunov_t21 = state.rot[8] * r_star_2;
-        let lyapunov_t22 = lyapunov_t20 + lyapunov_t21;
-        let lyapunov_t23 = 1.0 - lyapunov_t22;
+        let lyapunov_t14 = lyapunov_t13 + lyapunov_t11;
+        let lyapunov_t15 = e_v_0 * dv_pv_de_v3_t1;
+        let lyapunov_t16 = 0.5 * lyapunov_t15;
+        let lyapunov_2 = lyapunov_t14 + lyapunov_t16;
+        let lyapunov_t17 = dv_pv_de_v3_t4 * e_v_1;
+        let lyapunov_t18 = e_p_1 * e_p_1;
+        let lyapunov_t19 = 0.5 * lyapunov_t18;
+        let lyapunov_t20 = lyapunov_t19 + lyapunov_t17;
+        let lyapunov_t21 = e_v_1 * dv_pv_de_v3_t5;
+        let lyapunov_t22 = 0.5 * lyapunov_t21;
+        let lyapunov_3 = lyapunov_t20 + lyapunov_t22;
+        let v_pv3_t0 = lyapunov_2 + lyapunov_3;
+        let v_pv3 = v_pv3_t0 + lyapunov;
+        let lyapunov_t23 = 1.0 - lyapunov_t4;
         let lyapunov_t24 = params.w * lyapunov_t23;
         let lyapunov_4 = v_pv3 + lyapunov_t24;
-        let lyapunov_dot_t0 = e_p_0 * e_v_0;
-        let lyapunov_dot_t1 = lyapunov_w1 * e_v_0;
-        let lyapunov_dot_t2 = e_v_0 * lyapunov_dot_t1;
-        let lyapunov_dot_t3 = dv_pv_de_v3_t4 * force_dot_t8;
-        let lyapunov_dot_t4 = lyapunov_dot_t2 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-        let lyapunov_dot_t6 = force_dot_t8 * dv_pv_de_v3_t5;
-        let lyapunov_dot_t7 = lyapunov_w2 * force_dot_t8;
-        let lyapunov_dot_t8 = e_v_0 * lyapunov_dot_t7;
-        let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-        let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-        let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-        let lyapunov_dot_t12 = e_p_1 * e_v_1;
-        let lyapunov_dot_t13 = lyapunov_w1 * e_v_1;
-        let lyapunov_dot_t14 = e_v_1 * lyapunov_dot_t13;
-        let lyapunov_dot_t15 = dv_pv_de_v3_t2 * force_dot_t13;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 + lyapunov_dot_t15;
-        let lyapunov_dot_t17 = lyapunov_dot_t12 + lyapunov_dot_t16;
-        let lyapunov_dot_t18 = force_dot_t13 * dv_pv_de_v3_t3;
-        let lyapunov_dot_t19 = lyapunov_w2 * force_dot_t13;
-        let lyapunov_dot_t20 = e_v_1 * lyapunov_dot_t19;
-        let lyapunov_dot_t21 = lyapunov_dot_t18 + lyapunov_dot_t20;
-        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
-        let lyapunov_dot_t23 = lyapunov_dot_t17 + lyapunov_dot_t22;
-        let lyapunov_dot_t24 = lyapunov_dot_t11 + lyapunov_dot_t23;
-        let lyapunov_dot_t25 = e_p_2 * e_v_2;
-        let lyapunov_dot_t26 = lyapunov_w1 * e_v_2;
-        let lyapunov_dot_t27 = e_v_2 * lyapunov_dot_t26;
-        let lyapunov_dot_t28 = dv_pv_de_v3_t0 * force_dot_t3;
-        let lyapunov_dot_t29 = lyapunov_dot_t27 + lyapunov_dot_t28;
-        let lyapunov_dot_t30 = lyapunov_dot_t25 + lyapunov_dot_t29;
-        let lyapunov_dot_t31 = force_dot_t3 * dv_pv_de_v3_t1;
-        let lyapunov_dot_t32 = lyapunov_w2 * force_dot_t3;
-        let lyapunov_dot_t33 = e_v_2 * lyapunov_dot_t32;
-        let lyapunov_dot_t34 = lyapunov_dot_t31 + lyapunov_dot_t33;
-        let lyapunov_dot_t35 = 0.5 * lyapunov_dot_t34;
-        let lyapunov_dot_t36 = lyapunov_dot_t30 + lyapunov_dot_t35;
-        let lyapunov_dot_t37 = lyapunov_dot_t24 + lyapunov_dot_t36;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t38 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t39 = state.rot[1] * omega_0;
-        let lyapunov_dot_t40 = lyapunov_dot_t38 - lyapunov_dot_t39;
-        let lyapunov_dot_t41 = r_star_0 * lyapunov_dot_t40;
-        let lyapunov_dot_t42 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
-        let lyapunov_dot_t44 = state.rot[3] * omega_1;
-        let lyapunov_dot_t45 = state.rot[4] * omega_0;
-        let lyapunov_dot_t46 = lyapunov_dot_t44 - lyapunov_dot_t45;
-        let lyapunov_dot_t47 = r_star_1 * lyapunov_dot_t46;
-        let lyapunov_dot_t48 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t49 = lyapunov_dot_t47 + lyapunov_dot_t48;
-        let lyapunov_dot_t50 = lyapunov_dot_t43 + lyapunov_dot_t49;
-        let lyapunov_dot_t51 = state.rot[6] * omega_1;
-        let lyapunov_dot_t52 = state.rot[7] * omega_0;
-        let lyapunov_dot_t53 = lyapunov_dot_t51 - lyapunov_dot_t52;
-        let lyapunov_dot_t54 = r_star_2 * lyapunov_dot_t53;
-        let lyapunov_dot_t55 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t56 = lyapunov_dot_t54 + lyapunov_dot_t55;
-        let lyapunov_dot_t57 = lyapunov_dot_t50 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = params.w * lyapunov_dot_t57;
-        let lyapunov_dot = lyapunov_dot_t37 - lyapunov_dot_t58;
-        let lyapunov_dot_formula_t0 = params.k2 * lyapunov;
-        let lyapunov_dot_formula_t1 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
         let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
-        let lyapunov_dot_formula_t3 = params.k2 * lyapunov_3;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
         let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
         let lyapunov_dot_formula_t5 = params.k_r * params.w;
-        let lyapunov_dot_formula_t6 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t7 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t6 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t10;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t4 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = params.k2 * lyapunov_2;
+        let lyapunov_dot_formula_t8 = params.k2 * lyapunov_3;
+        let lyapunov_dot_formula_t9 = lyapunov_dot_formula_t7 + lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = params.k2 * lyapunov;
+        let lyapunov_dot_formula_t11 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t10;
+        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t11 + lyapunov_dot_formula_t6;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t12;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -765,10 +765,10 @@ pub mod bounded_thesis {
             let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
                 let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
@@ -778,10 +778,10 @@ pub mod bounded_thesis {
                     let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -804,507 +804,506 @@ pub mod bounded_thesis {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t18, lyapunov_dot_t17): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
-            let sigma_int_t0 = -0.525 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let sigma_int_t1 = e_p_2 * e_p_2;
-            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
-            let sigma_int_t3 = e_p_2 * sigma_int_t2;
-            let sigma_int_t4 = -0.5 * sigma_int_t2;
-            let sigma_int_t5 = e_p_2 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_2 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
-                let knee_u = -1.5 - e_p_2;
-                let knee_t0 = knee_u * knee_u;
-                let knee_t1 = knee_u * knee_t0;
-                let knee_t2 = 1.0 + knee_t1;
-                let knee_t3 = knee_t0 * knee_t0;
-                let knee_t4 = 0.5 * knee_t3;
-                let knee = knee_t2 + knee_t4;
-                let u_sigma_t0 = -knee;
-                let u_d_sigma_t0 = -3.0 * knee_t0;
-                let u_d_sigma_t1 = -2.0 * knee_t1;
-                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
-                let u_d_sigma_t3 = -u_d_sigma_t2;
-                let sigma_int_t6 = -0.1 * sigma_int_t3;
-                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
-                let sigma_int_t8 = -0.75 * sigma_int_t5;
-                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
-                let sigma_int_t10 = -0.15625 * e_p_2;
-                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
-                let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
-                let force_dot_t11 = knee_u + knee_t0;
-                let force_dot_t12 = -6.0 * force_dot_t11;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t12, lyapunov_dot_t8)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
-                    let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t13, 0.0, e_p_2)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
-                        let knee_u_2 = e_p_2 - 1.5;
-                        let knee_t5 = knee_u_2 * knee_u_2;
-                        let knee_t6 = knee_u_2 * knee_t5;
-                        let knee_t7 = 1.0 + knee_t6;
-                        let knee_t8 = knee_t5 * knee_t5;
-                        let knee_t9 = 0.5 * knee_t8;
-                        let knee_2 = knee_t7 + knee_t9;
-                        let u_d_sigma_t4 = 3.0 * knee_t5;
-                        let u_d_sigma_t5 = 2.0 * knee_t6;
-                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                        let sigma_int_t14 = 0.15625 * e_p_2;
-                        let sigma_int_t15 = 0.75 * sigma_int_t5;
-                        let sigma_int_t16 = 0.1 * sigma_int_t3;
-                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
-                        let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
-                        let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
-                        let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
-                        let force_dot_t13 = knee_u_2 + knee_t5;
-                        let force_dot_t14 = 6.0 * force_dot_t13;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t14, lyapunov_dot_t13)
-                    } else {
-                        let sigma_int_t21 = e_p_2 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14)
-                };
-                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15)
-            };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16)
-        };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 {
-            1.0
-        } else {
-            psi_t4
-        };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let u_omega = e_v_2 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_dot_t29): (f64, f64) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t28): (f64, f64) = if lyapunov_z < -0.5 {
-                let knee_u_3 = -1.5 - lyapunov_z;
-                let knee_t10 = knee_u_3 * knee_u_3;
-                let knee_t11 = knee_u_3 * knee_t10;
-                let knee_t12 = 1.0 + knee_t11;
-                let knee_t13 = knee_t10 * knee_t10;
-                let knee_t14 = 0.5 * knee_t13;
-                let knee_3 = knee_t12 + knee_t14;
-                let sigma_t0 = -knee_3;
-                let force_dot_t19 = -3.0 * knee_t10;
-                let force_dot_t20 = -2.0 * knee_t11;
-                let force_dot_t21 = force_dot_t19 + force_dot_t20;
-                let force_dot_t22 = -force_dot_t21;
-                (sigma_t0, force_dot_t22)
-            } else {
-                let (sigma_t2, force_dot_t27): (f64, f64) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t26): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let knee_u_4 = lyapunov_z - 1.5;
-                        let knee_t15 = knee_u_4 * knee_u_4;
-                        let knee_t16 = knee_u_4 * knee_t15;
-                        let knee_t17 = 1.0 + knee_t16;
-                        let knee_t18 = knee_t15 * knee_t15;
-                        let knee_t19 = 0.5 * knee_t18;
-                        let knee_4 = knee_t17 + knee_t19;
-                        let force_dot_t23 = 3.0 * knee_t15;
-                        let force_dot_t24 = 2.0 * knee_t16;
-                        let force_dot_t25 = force_dot_t23 + force_dot_t24;
-                        (knee_4, force_dot_t25)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t26)
-                };
-                (sigma_t2, force_dot_t27)
-            };
-            (sigma_t3, force_dot_t28)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t30 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f64, f64, f64) = if e_v_0 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t31 = 36.0 + force_dot_t30;
-            let force_dot_t32 = 0.041666666666666664 * force_dot_t31;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t32)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f64, f64, f64) = if e_v_0 < -1.0 {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1 < -1.0 {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let u_d_omega_t22 = switch_21 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t33 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t33)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t38): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t37): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t34 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t34)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t35 = force_dot_t30 - 36.0;
-                        let force_dot_t36 = 0.041666666666666664 * force_dot_t35;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t36)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t37)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t38)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t39)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t48, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
-            let sigma_int_t25 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
-        } else {
-            let sigma_int_t26 = e_p_0 * e_p_0;
-            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
-            let sigma_int_t28 = e_p_0 * sigma_int_t27;
-            let sigma_int_t29 = -0.5 * sigma_int_t27;
-            let sigma_int_t30 = e_p_0 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_0 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
-                let knee_u_5 = -1.5 - e_p_0;
-                let knee_t20 = knee_u_5 * knee_u_5;
-                let knee_t21 = knee_u_5 * knee_t20;
-                let knee_t22 = 1.0 + knee_t21;
-                let knee_t23 = knee_t20 * knee_t20;
-                let knee_t24 = 0.5 * knee_t23;
-                let knee_5 = knee_t22 + knee_t24;
-                let u_sigma_t4 = -knee_5;
-                let u_d_sigma_t10 = -3.0 * knee_t20;
-                let u_d_sigma_t11 = -2.0 * knee_t21;
-                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
-                let u_d_sigma_t13 = -u_d_sigma_t12;
-                let sigma_int_t31 = -0.1 * sigma_int_t28;
-                let sigma_int_t32 = sigma_int_t31 + sigma_int_t29;
-                let sigma_int_t33 = -0.75 * sigma_int_t30;
-                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
-                let sigma_int_t35 = -0.15625 * e_p_0;
-                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
-                let sigma_int_t37 = sigma_int_t36 - 0.018750000000000003;
-                let force_dot_t41 = knee_u_5 + knee_t20;
-                let force_dot_t42 = -6.0 * force_dot_t41;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t42, lyapunov_dot_t26)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
-                    let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_0, 1.0, sigma_int_t38, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let knee_u_6 = e_p_0 - 1.5;
-                        let knee_t25 = knee_u_6 * knee_u_6;
-                        let knee_t26 = knee_u_6 * knee_t25;
-                        let knee_t27 = 1.0 + knee_t26;
-                        let knee_t28 = knee_t25 * knee_t25;
-                        let knee_t29 = 0.5 * knee_t28;
-                        let knee_6 = knee_t27 + knee_t29;
-                        let u_d_sigma_t14 = 3.0 * knee_t25;
-                        let u_d_sigma_t15 = 2.0 * knee_t26;
-                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
-                        let sigma_int_t39 = 0.15625 * e_p_0;
-                        let sigma_int_t40 = 0.75 * sigma_int_t30;
-                        let sigma_int_t41 = 0.1 * sigma_int_t28;
-                        let sigma_int_t42 = sigma_int_t29 + sigma_int_t41;
-                        let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
-                        let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
-                        let sigma_int_t45 = sigma_int_t44 - 0.018750000000000003;
-                        let force_dot_t43 = knee_u_6 + knee_t25;
-                        let force_dot_t44 = 6.0 * force_dot_t43;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t44, lyapunov_dot_t31)
-                    } else {
-                        let sigma_int_t46 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32)
-                };
-                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33)
-            };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
-        };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
-        let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
-        let psi_t8 = 1.0 + psi_t7;
-        let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 {
-            1.0
-        } else {
-            psi_t9
-        };
-        let force_t12 = params.k * psi_2;
-        let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
-        let u_omega_2 = e_v_0 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_dot_t59): (f64, f64) = if lyapunov_z_2 < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t7, force_dot_t58): (f64, f64) = if lyapunov_z_2 < -0.5 {
-                let knee_u_7 = -1.5 - lyapunov_z_2;
-                let knee_t30 = knee_u_7 * knee_u_7;
-                let knee_t31 = knee_u_7 * knee_t30;
-                let knee_t32 = 1.0 + knee_t31;
-                let knee_t33 = knee_t30 * knee_t30;
-                let knee_t34 = 0.5 * knee_t33;
-                let knee_7 = knee_t32 + knee_t34;
-                let sigma_t4 = -knee_7;
-                let force_dot_t49 = -3.0 * knee_t30;
-                let force_dot_t50 = -2.0 * knee_t31;
-                let force_dot_t51 = force_dot_t49 + force_dot_t50;
-                let force_dot_t52 = -force_dot_t51;
-                (sigma_t4, force_dot_t52)
-            } else {
-                let (sigma_t6, force_dot_t57): (f64, f64) = if lyapunov_z_2 <= 0.5 {
-                    (lyapunov_z_2, 1.0)
-                } else {
-                    let (sigma_t5, force_dot_t56): (f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let knee_u_8 = lyapunov_z_2 - 1.5;
-                        let knee_t35 = knee_u_8 * knee_u_8;
-                        let knee_t36 = knee_u_8 * knee_t35;
-                        let knee_t37 = 1.0 + knee_t36;
-                        let knee_t38 = knee_t35 * knee_t35;
-                        let knee_t39 = 0.5 * knee_t38;
-                        let knee_8 = knee_t37 + knee_t39;
-                        let force_dot_t53 = 3.0 * knee_t35;
-                        let force_dot_t54 = 2.0 * knee_t36;
-                        let force_dot_t55 = force_dot_t53 + force_dot_t54;
-                        (knee_8, force_dot_t55)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t5, force_dot_t56)
-                };
-                (sigma_t6, force_dot_t57)
-            };
-            (sigma_t7, force_dot_t58)
-        };
-        let force_t15 = sigma_2 + force_t14;
-        let force_t16 = force_t15 + force_t11;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t46 = e_v_0 * e_v_0;
+        let omega_1_excess_t47 = e_v_0 * omega_1_excess_t46;
         let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let omega_1_excess_t49 = 28.0 * e_v_0;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t60 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f64, f64, f64) = if e_v_1 < -2.0 {
+        let force_dot_t22 = 24.0 * e_v_0;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
             let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
             let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t35 = 36.0 * e_v_0;
             let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
-            let force_dot_t61 = 36.0 + force_dot_t60;
-            let force_dot_t62 = 0.041666666666666664 * force_dot_t61;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t62)
+            let force_dot_t23 = 36.0 + force_dot_t22;
+            let force_dot_t24 = 0.041666666666666664 * force_dot_t23;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f64, f64, f64) = if e_v_1 < -1.0 {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_0 < -1.0 {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t55 = switch_13 * switch_13;
+                let u_d_omega_t39 = switch_13 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
                 let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t63 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t63)
+                let force_dot_t25 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t68): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t67): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t58 = switch_14 * switch_14;
+                        let u_d_omega_t41 = switch_14 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
                         let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t64 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t64)
+                        let force_dot_t26 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t26)
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
                         let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t43 = -36.0 * e_v_0;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
-                        let force_dot_t65 = force_dot_t60 - 36.0;
-                        let force_dot_t66 = 0.041666666666666664 * force_dot_t65;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t66)
+                        let force_dot_t27 = force_dot_t22 - 36.0;
+                        let force_dot_t28 = 0.041666666666666664 * force_dot_t27;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t28)
                     };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t67)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t29)
                 };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t68)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t30)
             };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t69)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t31)
         };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t40, lyapunov_dot_t17): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.525 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let sigma_int_t1 = e_p_0 * e_p_0;
+            let sigma_int_t2 = e_p_0 * sigma_int_t1;
+            let lyapunov_dot_t0 = e_p_0 * sigma_int_t2;
+            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
+            let sigma_int_t3 = sigma_int_t1 * sigma_int_t1;
+            let lyapunov_dot_t2 = sigma_int_t3 + lyapunov_dot_t1;
+            let sigma_int_t4 = e_p_0 * sigma_int_t3;
+            let sigma_int_t5 = -0.5 * sigma_int_t3;
+            let lyapunov_dot_t3 = -2.0 * sigma_int_t2;
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t39, lyapunov_dot_t16): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
+                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
+                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
+                let sigma_int_t6 = -0.1 * sigma_int_t4;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t5;
+                let sigma_int_t8 = -0.75 * sigma_int_t2;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * e_p_0;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let u_d_sigma_t0 = -2.0 * knee_t1;
+                let u_d_sigma_t1 = -3.0 * knee_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 + u_d_sigma_t0;
+                let force_dot_t33 = knee_u + knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let sigma_int_t12 = sigma_int_t11 - 0.018750000000000003;
+                let force_dot_t34 = -6.0 * force_dot_t33;
+                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t34, lyapunov_dot_t8)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t38, lyapunov_dot_t15): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t37, lyapunov_dot_t14): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_t5 * knee_t5;
+                        let knee_t7 = 0.5 * knee_t6;
+                        let knee_t8 = knee_u_2 * knee_t5;
+                        let knee_t9 = 1.0 + knee_t8;
+                        let knee_2 = knee_t9 + knee_t7;
+                        let u_d_sigma_t4 = 2.0 * knee_t8;
+                        let u_d_sigma_t5 = 3.0 * knee_t5;
+                        let u_d_sigma_t6 = u_d_sigma_t5 + u_d_sigma_t4;
+                        let lyapunov_dot_t9 = 0.1 * lyapunov_dot_t2;
+                        let lyapunov_dot_t10 = lyapunov_dot_t3 + lyapunov_dot_t9;
+                        let lyapunov_dot_t11 = 2.25 * sigma_int_t1;
+                        let lyapunov_dot_t12 = lyapunov_dot_t11 + lyapunov_dot_t10;
+                        let force_dot_t35 = knee_u_2 + knee_t5;
+                        let sigma_int_t14 = 0.1 * sigma_int_t4;
+                        let sigma_int_t15 = sigma_int_t5 + sigma_int_t14;
+                        let sigma_int_t16 = 0.75 * sigma_int_t2;
+                        let sigma_int_t17 = sigma_int_t16 + sigma_int_t15;
+                        let sigma_int_t18 = 0.15625 * e_p_0;
+                        let sigma_int_t19 = sigma_int_t18 + sigma_int_t17;
+                        let sigma_int_t20 = sigma_int_t19 - 0.018750000000000003;
+                        let force_dot_t36 = 6.0 * force_dot_t35;
+                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t36, lyapunov_dot_t13)
+                    } else {
+                        let sigma_int_t21 = e_p_0 - 0.525;
+                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t37, lyapunov_dot_t14)
+                };
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t38, lyapunov_dot_t15)
+            };
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t39, lyapunov_dot_t16)
+        };
+        let u_omega = e_v_0 + omega_1_excess_3;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess_3 * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t50;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t51): (f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t50): (f64, f64) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let force_dot_t41 = -2.0 * knee_t11;
+                let force_dot_t42 = -3.0 * knee_t10;
+                let force_dot_t43 = force_dot_t42 + force_dot_t41;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t44 = -force_dot_t43;
+                (sigma_t0, force_dot_t44)
+            } else {
+                let (sigma_t2, force_dot_t49): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t48): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = knee_t15 * knee_t15;
+                        let knee_t18 = 0.5 * knee_t17;
+                        let knee_t19 = 1.0 + knee_t16;
+                        let knee_4 = knee_t19 + knee_t18;
+                        let force_dot_t45 = 2.0 * knee_t16;
+                        let force_dot_t46 = 3.0 * knee_t15;
+                        let force_dot_t47 = force_dot_t46 + force_dot_t45;
+                        (knee_4, force_dot_t47)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t48)
+                };
+                (sigma_t2, force_dot_t49)
+            };
+            (sigma_t3, force_dot_t50)
+        };
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t78, lyapunov_dot_t53): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t50 = -0.525 - e_p_1;
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t59, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+        } else {
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = e_p_1 * sigma_int_t26;
+            let lyapunov_dot_t18 = e_p_1 * sigma_int_t27;
+            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+            let sigma_int_t28 = sigma_int_t26 * sigma_int_t26;
+            let lyapunov_dot_t20 = sigma_int_t28 + lyapunov_dot_t19;
+            let sigma_int_t29 = e_p_1 * sigma_int_t28;
+            let sigma_int_t30 = -0.5 * sigma_int_t28;
+            let lyapunov_dot_t21 = -2.0 * sigma_int_t27;
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t58, lyapunov_dot_t34): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
+                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
+                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
+                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
+                let sigma_int_t31 = -0.1 * sigma_int_t29;
+                let sigma_int_t32 = sigma_int_t31 + sigma_int_t30;
+                let sigma_int_t33 = -0.75 * sigma_int_t27;
+                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
+                let sigma_int_t35 = -0.15625 * e_p_1;
+                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let u_d_sigma_t10 = -2.0 * knee_t21;
+                let u_d_sigma_t11 = -3.0 * knee_t20;
+                let u_d_sigma_t12 = u_d_sigma_t11 + u_d_sigma_t10;
+                let force_dot_t52 = knee_u_5 + knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let sigma_int_t37 = sigma_int_t36 - 0.018750000000000003;
+                let force_dot_t53 = -6.0 * force_dot_t52;
+                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t53, lyapunov_dot_t26)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t57, lyapunov_dot_t33): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t38 = 0.5 * sigma_int_t26;
+                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t56, lyapunov_dot_t32): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_t25 * knee_t25;
+                        let knee_t27 = 0.5 * knee_t26;
+                        let knee_t28 = knee_u_6 * knee_t25;
+                        let knee_t29 = 1.0 + knee_t28;
+                        let knee_6 = knee_t29 + knee_t27;
+                        let u_d_sigma_t14 = 2.0 * knee_t28;
+                        let u_d_sigma_t15 = 3.0 * knee_t25;
+                        let u_d_sigma_t16 = u_d_sigma_t15 + u_d_sigma_t14;
+                        let lyapunov_dot_t27 = 0.1 * lyapunov_dot_t20;
+                        let lyapunov_dot_t28 = lyapunov_dot_t21 + lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = 2.25 * sigma_int_t26;
+                        let lyapunov_dot_t30 = lyapunov_dot_t29 + lyapunov_dot_t28;
+                        let force_dot_t54 = knee_u_6 + knee_t25;
+                        let sigma_int_t39 = 0.1 * sigma_int_t29;
+                        let sigma_int_t40 = sigma_int_t30 + sigma_int_t39;
+                        let sigma_int_t41 = 0.75 * sigma_int_t27;
+                        let sigma_int_t42 = sigma_int_t41 + sigma_int_t40;
+                        let sigma_int_t43 = 0.15625 * e_p_1;
+                        let sigma_int_t44 = sigma_int_t43 + sigma_int_t42;
+                        let sigma_int_t45 = sigma_int_t44 - 0.018750000000000003;
+                        let force_dot_t55 = 6.0 * force_dot_t54;
+                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t55, lyapunov_dot_t31)
+                    } else {
+                        let sigma_int_t46 = e_p_1 - 0.525;
+                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t56, lyapunov_dot_t32)
+                };
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t57, lyapunov_dot_t33)
+            };
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t58, lyapunov_dot_t34)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
+        let (sigma_2, force_dot_t70): (f64, f64) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t69): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let knee_u_7 = -1.5 - lyapunov_z_2;
+                let knee_t30 = knee_u_7 * knee_u_7;
+                let knee_t31 = knee_u_7 * knee_t30;
+                let force_dot_t60 = -2.0 * knee_t31;
+                let force_dot_t61 = -3.0 * knee_t30;
+                let force_dot_t62 = force_dot_t61 + force_dot_t60;
+                let knee_t32 = 1.0 + knee_t31;
+                let knee_t33 = knee_t30 * knee_t30;
+                let knee_t34 = 0.5 * knee_t33;
+                let knee_7 = knee_t32 + knee_t34;
+                let sigma_t4 = -knee_7;
+                let force_dot_t63 = -force_dot_t62;
+                (sigma_t4, force_dot_t63)
+            } else {
+                let (sigma_t6, force_dot_t68): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t67): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let knee_u_8 = lyapunov_z_2 - 1.5;
+                        let knee_t35 = knee_u_8 * knee_u_8;
+                        let knee_t36 = knee_u_8 * knee_t35;
+                        let knee_t37 = knee_t35 * knee_t35;
+                        let knee_t38 = 0.5 * knee_t37;
+                        let knee_t39 = 1.0 + knee_t36;
+                        let knee_8 = knee_t39 + knee_t38;
+                        let force_dot_t64 = 2.0 * knee_t36;
+                        let force_dot_t65 = 3.0 * knee_t35;
+                        let force_dot_t66 = force_dot_t65 + force_dot_t64;
+                        (knee_8, force_dot_t66)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t67)
+                };
+                (sigma_t6, force_dot_t68)
+            };
+            (sigma_t7, force_dot_t69)
+        };
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t78, lyapunov_dot_t53): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+            let sigma_int_t50 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t50, 0.0, -1.0)
         } else {
-            let sigma_int_t51 = e_p_1 * e_p_1;
-            let sigma_int_t52 = sigma_int_t51 * sigma_int_t51;
-            let sigma_int_t53 = e_p_1 * sigma_int_t52;
-            let sigma_int_t54 = -0.5 * sigma_int_t52;
-            let sigma_int_t55 = e_p_1 * sigma_int_t51;
-            let lyapunov_dot_t36 = e_p_1 * sigma_int_t55;
+            let sigma_int_t51 = e_p_2 * e_p_2;
+            let sigma_int_t52 = e_p_2 * sigma_int_t51;
+            let lyapunov_dot_t36 = e_p_2 * sigma_int_t52;
             let lyapunov_dot_t37 = 4.0 * lyapunov_dot_t36;
-            let lyapunov_dot_t38 = sigma_int_t52 + lyapunov_dot_t37;
-            let lyapunov_dot_t39 = -2.0 * sigma_int_t55;
-            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let knee_u_9 = -1.5 - e_p_1;
+            let sigma_int_t53 = sigma_int_t51 * sigma_int_t51;
+            let lyapunov_dot_t38 = sigma_int_t53 + lyapunov_dot_t37;
+            let sigma_int_t54 = e_p_2 * sigma_int_t53;
+            let sigma_int_t55 = -0.5 * sigma_int_t53;
+            let lyapunov_dot_t39 = -2.0 * sigma_int_t52;
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                let lyapunov_dot_t40 = -0.1 * lyapunov_dot_t38;
+                let lyapunov_dot_t41 = lyapunov_dot_t39 + lyapunov_dot_t40;
+                let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
+                let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
+                let sigma_int_t56 = -0.1 * sigma_int_t54;
+                let sigma_int_t57 = sigma_int_t56 + sigma_int_t55;
+                let sigma_int_t58 = -0.75 * sigma_int_t52;
+                let sigma_int_t59 = sigma_int_t57 + sigma_int_t58;
+                let sigma_int_t60 = -0.15625 * e_p_2;
+                let sigma_int_t61 = sigma_int_t59 + sigma_int_t60;
+                let knee_u_9 = -1.5 - e_p_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
+                let u_d_sigma_t20 = -2.0 * knee_t41;
+                let u_d_sigma_t21 = -3.0 * knee_t40;
+                let u_d_sigma_t22 = u_d_sigma_t21 + u_d_sigma_t20;
+                let force_dot_t71 = knee_u_9 + knee_t40;
                 let knee_t42 = 1.0 + knee_t41;
                 let knee_t43 = knee_t40 * knee_t40;
                 let knee_t44 = 0.5 * knee_t43;
                 let knee_9 = knee_t42 + knee_t44;
                 let u_sigma_t8 = -knee_9;
-                let u_d_sigma_t20 = -3.0 * knee_t40;
-                let u_d_sigma_t21 = -2.0 * knee_t41;
-                let u_d_sigma_t22 = u_d_sigma_t20 + u_d_sigma_t21;
                 let u_d_sigma_t23 = -u_d_sigma_t22;
-                let sigma_int_t56 = -0.1 * sigma_int_t53;
-                let sigma_int_t57 = sigma_int_t56 + sigma_int_t54;
-                let sigma_int_t58 = -0.75 * sigma_int_t55;
-                let sigma_int_t59 = sigma_int_t57 + sigma_int_t58;
-                let sigma_int_t60 = -0.15625 * e_p_1;
-                let sigma_int_t61 = sigma_int_t59 + sigma_int_t60;
                 let sigma_int_t62 = sigma_int_t61 - 0.018750000000000003;
-                let force_dot_t71 = knee_u_9 + knee_t40;
                 let force_dot_t72 = -6.0 * force_dot_t71;
-                let lyapunov_dot_t40 = -0.1 * lyapunov_dot_t38;
-                let lyapunov_dot_t41 = lyapunov_dot_t39 + lyapunov_dot_t40;
-                let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
-                let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - 0.15625;
                 (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t72, lyapunov_dot_t44)
             } else {
-                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
-                    (e_p_1, 1.0, sigma_int_t63, 0.0, e_p_1)
+                    (e_p_2, 1.0, sigma_int_t63, 0.0, e_p_2)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let knee_u_10 = e_p_1 - 1.5;
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        let knee_u_10 = e_p_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
-                        let knee_t46 = knee_u_10 * knee_t45;
-                        let knee_t47 = 1.0 + knee_t46;
-                        let knee_t48 = knee_t45 * knee_t45;
-                        let knee_t49 = 0.5 * knee_t48;
-                        let knee_10 = knee_t47 + knee_t49;
-                        let u_d_sigma_t24 = 3.0 * knee_t45;
-                        let u_d_sigma_t25 = 2.0 * knee_t46;
-                        let u_d_sigma_t26 = u_d_sigma_t24 + u_d_sigma_t25;
-                        let sigma_int_t64 = 0.15625 * e_p_1;
-                        let sigma_int_t65 = 0.75 * sigma_int_t55;
-                        let sigma_int_t66 = 0.1 * sigma_int_t53;
-                        let sigma_int_t67 = sigma_int_t54 + sigma_int_t66;
-                        let sigma_int_t68 = sigma_int_t65 + sigma_int_t67;
-                        let sigma_int_t69 = sigma_int_t64 + sigma_int_t68;
-                        let sigma_int_t70 = sigma_int_t69 - 0.018750000000000003;
+                        let knee_t46 = knee_t45 * knee_t45;
+                        let knee_t47 = 0.5 * knee_t46;
+                        let knee_t48 = knee_u_10 * knee_t45;
+                        let knee_t49 = 1.0 + knee_t48;
+                        let knee_10 = knee_t49 + knee_t47;
+                        let u_d_sigma_t24 = 2.0 * knee_t48;
+                        let u_d_sigma_t25 = 3.0 * knee_t45;
+                        let u_d_sigma_t26 = u_d_sigma_t25 + u_d_sigma_t24;
+                        let lyapunov_dot_t45 = 0.1 * lyapunov_dot_t38;
+                        let lyapunov_dot_t46 = lyapunov_dot_t39 + lyapunov_dot_t45;
+                        let lyapunov_dot_t47 = 2.25 * sigma_int_t51;
+                        let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
                         let force_dot_t73 = knee_u_10 + knee_t45;
+                        let sigma_int_t64 = 0.1 * sigma_int_t54;
+                        let sigma_int_t65 = sigma_int_t55 + sigma_int_t64;
+                        let sigma_int_t66 = 0.75 * sigma_int_t52;
+                        let sigma_int_t67 = sigma_int_t66 + sigma_int_t65;
+                        let sigma_int_t68 = 0.15625 * e_p_2;
+                        let sigma_int_t69 = sigma_int_t68 + sigma_int_t67;
+                        let sigma_int_t70 = sigma_int_t69 - 0.018750000000000003;
                         let force_dot_t74 = 6.0 * force_dot_t73;
-                        let lyapunov_dot_t45 = 2.25 * sigma_int_t51;
-                        let lyapunov_dot_t46 = 0.1 * lyapunov_dot_t38;
-                        let lyapunov_dot_t47 = lyapunov_dot_t39 + lyapunov_dot_t46;
-                        let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
                         let lyapunov_dot_t49 = 0.15625 + lyapunov_dot_t48;
                         (knee_10, u_d_sigma_t26, sigma_int_t70, force_dot_t74, lyapunov_dot_t49)
                     } else {
-                        let sigma_int_t71 = e_p_1 - 0.525;
+                        let sigma_int_t71 = e_p_2 - 0.525;
                         (1.0, 0.0, sigma_int_t71, 0.0, 1.0)
                     };
                     (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50)
@@ -1313,24 +1312,24 @@ pub mod bounded_thesis {
             };
             (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
+        let u_omega_3 = e_v_2 + omega_1_excess;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
         let psi_t11 = 1.0 / psi_t10;
-        let psi_t12 = omega_1_excess_3 * psi_t11;
+        let psi_t12 = omega_1_excess * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_3: f64 = if psi_c2 {
             1.0
         } else {
             psi_t14
         };
-        let force_t20 = params.k * psi_3;
-        let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
-        let u_omega_3 = e_v_1 + omega_1_excess_3;
-        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let force_t16 = params.k * psi_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t16;
+        let force_t17 = 1.0 / u_d_omega_3;
+        let force_t18 = u_sigma_3 * force_t16;
+        let force_t19 = force_t18 * force_t17;
         let (sigma_3, force_dot_t89): (f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -1338,14 +1337,14 @@ pub mod bounded_thesis {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
+                let force_dot_t79 = -2.0 * knee_t51;
+                let force_dot_t80 = -3.0 * knee_t50;
+                let force_dot_t81 = force_dot_t80 + force_dot_t79;
                 let knee_t52 = 1.0 + knee_t51;
                 let knee_t53 = knee_t50 * knee_t50;
                 let knee_t54 = 0.5 * knee_t53;
                 let knee_11 = knee_t52 + knee_t54;
                 let sigma_t8 = -knee_11;
-                let force_dot_t79 = -3.0 * knee_t50;
-                let force_dot_t80 = -2.0 * knee_t51;
-                let force_dot_t81 = force_dot_t79 + force_dot_t80;
                 let force_dot_t82 = -force_dot_t81;
                 (sigma_t8, force_dot_t82)
             } else {
@@ -1356,13 +1355,13 @@ pub mod bounded_thesis {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
-                        let knee_t57 = 1.0 + knee_t56;
-                        let knee_t58 = knee_t55 * knee_t55;
-                        let knee_t59 = 0.5 * knee_t58;
-                        let knee_12 = knee_t57 + knee_t59;
-                        let force_dot_t83 = 3.0 * knee_t55;
-                        let force_dot_t84 = 2.0 * knee_t56;
-                        let force_dot_t85 = force_dot_t83 + force_dot_t84;
+                        let knee_t57 = knee_t55 * knee_t55;
+                        let knee_t58 = 0.5 * knee_t57;
+                        let knee_t59 = 1.0 + knee_t56;
+                        let knee_12 = knee_t59 + knee_t58;
+                        let force_dot_t83 = 2.0 * knee_t56;
+                        let force_dot_t84 = 3.0 * knee_t55;
+                        let force_dot_t85 = force_dot_t84 + force_dot_t83;
                         (knee_12, force_dot_t85)
                     } else {
                         (1.0, 0.0)
@@ -1373,300 +1372,301 @@ pub mod bounded_thesis {
             };
             (sigma_t11, force_dot_t88)
         };
-        let force_t23 = sigma_3 + force_t22;
-        let force_t24 = force_t23 + force_t19;
-        let force_1 = p_star[2][1] - force_t24;
-        let r_star_t1 = force_1 * force_1;
-        let r_star_t2 = r_star_t0 + r_star_t1;
-        let r_star_t3 = force_2 * force_2;
-        let r_star_t4 = r_star_t2 + r_star_t3;
-        let r_star_t5 = libm::sqrt(r_star_t4);
-        let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
+        let force_t20 = sigma_3 + force_t19;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t17 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
         let thrust_t3 = state.rot[8] * force_2;
         let thrust = thrust_t2 + thrust_t3;
         let force_dot_t90 = state.rot[8] * thrust;
         let force_dot_t91 = force_dot_t90 - params.g;
         let force_dot_t92 = force_dot_t91 - p_star[2][2];
         let force_dot_t93 = u_d_omega_t16 * force_dot_t92;
-        let force_dot_t94 = force_dot_t92 + force_dot_t93;
-        let force_dot_t95 = force_t1 + force_dot_t94;
-        let force_dot_t96 = force_dot_t29 * force_dot_t95;
-        let force_dot_t97 = force_t3 * force_t1;
-        let force_dot_t107: f64 = if psi_c0 {
+        let force_dot_t103: f64 = if psi_c2 {
             0.0
         } else {
-            let force_dot_t98 = psi_t4 * psi_t4;
-            let force_dot_t99 = psi_t1 * force_dot_t93;
-            let force_dot_t100 = psi_t1 * psi_t1;
-            let force_dot_t101 = force_t1 + force_dot_t92;
-            let force_dot_t102 = force_dot_t100 * force_dot_t101;
-            let force_dot_t103 = omega_1_excess * force_dot_t102;
-            let force_dot_t104 = force_dot_t99 - force_dot_t103;
-            let force_dot_t105 = force_dot_t98 * force_dot_t104;
-            let force_dot_t106 = -force_dot_t105;
-            force_dot_t106
+            let force_dot_t94 = psi_t11 * psi_t11;
+            let force_dot_t95 = force_t21 + force_dot_t92;
+            let force_dot_t96 = force_dot_t94 * force_dot_t95;
+            let force_dot_t97 = omega_1_excess * force_dot_t96;
+            let force_dot_t98 = psi_t11 * force_dot_t93;
+            let force_dot_t99 = force_dot_t98 - force_dot_t97;
+            let force_dot_t100 = psi_t14 * psi_t14;
+            let force_dot_t101 = force_dot_t100 * force_dot_t99;
+            let force_dot_t102 = -force_dot_t101;
+            force_dot_t102
         };
-        let force_dot_t108 = params.k * force_dot_t107;
-        let force_dot_t109 = u_sigma * force_dot_t108;
-        let force_dot_t110 = force_dot_t97 + force_dot_t109;
-        let force_dot_t111 = force_t0 * force_dot_t110;
-        let force_dot_t112 = force_t0 * force_t0;
-        let force_dot_t113 = force_dot_t10 * force_dot_t92;
-        let force_dot_t114 = force_dot_t112 * force_dot_t113;
-        let force_dot_t115 = force_t4 * force_dot_t114;
-        let force_dot_t116 = force_dot_t111 - force_dot_t115;
-        let force_dot_t117 = force_dot_t96 + force_dot_t116;
-        let force_dot_t118 = force_t1 * force_dot_t114;
-        let force_dot_t119 = e_v_2 * force_dot_t18;
-        let force_dot_t120 = e_v_2 * force_dot_t119;
-        let force_dot_t121 = u_d_sigma * force_dot_t92;
-        let force_dot_t122 = force_dot_t120 + force_dot_t121;
-        let force_dot_t123 = force_t0 * force_dot_t122;
-        let force_dot_t124 = force_dot_t123 - force_dot_t118;
-        let force_dot_t125 = force_dot_t117 + force_dot_t124;
-        let force_dot_2 = p_star[3][2] - force_dot_t125;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t126 = state.rot[2] * thrust;
-        let force_dot_t127 = force_dot_t126 - p_star[2][0];
-        let force_dot_t128 = u_d_omega_t33 * force_dot_t127;
-        let force_dot_t129 = force_dot_t127 + force_dot_t128;
-        let force_dot_t130 = force_t10 + force_dot_t129;
-        let force_dot_t131 = force_dot_t59 * force_dot_t130;
-        let force_dot_t132 = force_t12 * force_t10;
-        let force_dot_t142: f64 = if psi_c1 {
+        let force_dot_t104 = state.rot[5] * thrust;
+        let force_dot_t105 = force_dot_t104 - p_star[2][1];
+        let force_dot_t106 = u_d_omega_t33 * force_dot_t105;
+        let force_dot_t116: f64 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t133 = psi_t9 * psi_t9;
-            let force_dot_t134 = psi_t6 * force_dot_t128;
-            let force_dot_t135 = psi_t6 * psi_t6;
-            let force_dot_t136 = force_t10 + force_dot_t127;
-            let force_dot_t137 = force_dot_t135 * force_dot_t136;
-            let force_dot_t138 = omega_1_excess_2 * force_dot_t137;
-            let force_dot_t139 = force_dot_t134 - force_dot_t138;
-            let force_dot_t140 = force_dot_t133 * force_dot_t139;
-            let force_dot_t141 = -force_dot_t140;
-            force_dot_t141
+            let force_dot_t107 = psi_t6 * psi_t6;
+            let force_dot_t108 = force_t13 + force_dot_t105;
+            let force_dot_t109 = force_dot_t107 * force_dot_t108;
+            let force_dot_t110 = omega_1_excess_2 * force_dot_t109;
+            let force_dot_t111 = psi_t6 * force_dot_t106;
+            let force_dot_t112 = force_dot_t111 - force_dot_t110;
+            let force_dot_t113 = psi_t9 * psi_t9;
+            let force_dot_t114 = force_dot_t113 * force_dot_t112;
+            let force_dot_t115 = -force_dot_t114;
+            force_dot_t115
         };
-        let force_dot_t143 = params.k * force_dot_t142;
-        let force_dot_t144 = u_sigma_2 * force_dot_t143;
-        let force_dot_t145 = force_dot_t132 + force_dot_t144;
-        let force_dot_t146 = force_t9 * force_dot_t145;
-        let force_dot_t147 = force_t9 * force_t9;
-        let force_dot_t148 = force_dot_t40 * force_dot_t127;
-        let force_dot_t149 = force_dot_t147 * force_dot_t148;
-        let force_dot_t150 = force_t13 * force_dot_t149;
-        let force_dot_t151 = force_dot_t146 - force_dot_t150;
-        let force_dot_t152 = force_dot_t131 + force_dot_t151;
-        let force_dot_t153 = force_t10 * force_dot_t149;
-        let force_dot_t154 = e_v_0 * force_dot_t48;
-        let force_dot_t155 = e_v_0 * force_dot_t154;
-        let force_dot_t156 = u_d_sigma_2 * force_dot_t127;
-        let force_dot_t157 = force_dot_t155 + force_dot_t156;
-        let force_dot_t158 = force_t9 * force_dot_t157;
-        let force_dot_t159 = force_dot_t158 - force_dot_t153;
-        let force_dot_t160 = force_dot_t152 + force_dot_t159;
-        let force_dot_0 = p_star[3][0] - force_dot_t160;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t161 = state.rot[5] * thrust;
-        let force_dot_t162 = force_dot_t161 - p_star[2][1];
-        let force_dot_t163 = u_d_omega_t50 * force_dot_t162;
-        let force_dot_t164 = force_dot_t162 + force_dot_t163;
-        let force_dot_t165 = force_t18 + force_dot_t164;
-        let force_dot_t166 = force_dot_t89 * force_dot_t165;
-        let force_dot_t167 = force_t20 * force_t18;
-        let force_dot_t177: f64 = if psi_c2 {
+        let force_dot_t117 = state.rot[2] * thrust;
+        let force_dot_t118 = force_dot_t117 - p_star[2][0];
+        let force_dot_t119 = u_d_omega_t50 * force_dot_t118;
+        let force_dot_t129: f64 = if psi_c0 {
             0.0
         } else {
-            let force_dot_t168 = psi_t14 * psi_t14;
-            let force_dot_t169 = psi_t11 * force_dot_t163;
-            let force_dot_t170 = psi_t11 * psi_t11;
-            let force_dot_t171 = force_t18 + force_dot_t162;
-            let force_dot_t172 = force_dot_t170 * force_dot_t171;
-            let force_dot_t173 = omega_1_excess_3 * force_dot_t172;
-            let force_dot_t174 = force_dot_t169 - force_dot_t173;
-            let force_dot_t175 = force_dot_t168 * force_dot_t174;
-            let force_dot_t176 = -force_dot_t175;
-            force_dot_t176
+            let force_dot_t120 = psi_t1 * psi_t1;
+            let force_dot_t121 = force_t5 + force_dot_t118;
+            let force_dot_t122 = force_dot_t120 * force_dot_t121;
+            let force_dot_t123 = omega_1_excess_3 * force_dot_t122;
+            let force_dot_t124 = psi_t1 * force_dot_t119;
+            let force_dot_t125 = force_dot_t124 - force_dot_t123;
+            let force_dot_t126 = psi_t4 * psi_t4;
+            let force_dot_t127 = force_dot_t126 * force_dot_t125;
+            let force_dot_t128 = -force_dot_t127;
+            force_dot_t128
         };
-        let force_dot_t178 = params.k * force_dot_t177;
-        let force_dot_t179 = u_sigma_3 * force_dot_t178;
-        let force_dot_t180 = force_dot_t167 + force_dot_t179;
-        let force_dot_t181 = force_t17 * force_dot_t180;
-        let force_dot_t182 = force_t17 * force_t17;
-        let force_dot_t183 = force_dot_t70 * force_dot_t162;
-        let force_dot_t184 = force_dot_t182 * force_dot_t183;
-        let force_dot_t185 = force_t21 * force_dot_t184;
-        let force_dot_t186 = force_dot_t181 - force_dot_t185;
-        let force_dot_t187 = force_dot_t166 + force_dot_t186;
-        let force_dot_t188 = force_t18 * force_dot_t184;
-        let force_dot_t189 = e_v_1 * force_dot_t78;
-        let force_dot_t190 = e_v_1 * force_dot_t189;
-        let force_dot_t191 = u_d_sigma_3 * force_dot_t162;
-        let force_dot_t192 = force_dot_t190 + force_dot_t191;
+        let force_dot_t130 = params.k * force_dot_t129;
+        let force_dot_t131 = u_sigma * force_dot_t130;
+        let force_dot_t132 = force_t0 * force_t5;
+        let force_dot_t133 = force_dot_t132 + force_dot_t131;
+        let force_dot_t134 = force_dot_t32 * force_dot_t118;
+        let force_dot_t135 = force_t1 * force_t1;
+        let force_dot_t136 = force_dot_t135 * force_dot_t134;
+        let force_dot_t137 = force_t1 * force_dot_t133;
+        let force_dot_t138 = force_t2 * force_dot_t136;
+        let force_dot_t139 = force_dot_t137 - force_dot_t138;
+        let force_dot_t140 = force_dot_t118 + force_dot_t119;
+        let force_dot_t141 = force_t5 + force_dot_t140;
+        let force_dot_t142 = force_dot_t51 * force_dot_t141;
+        let force_dot_t143 = force_dot_t142 + force_dot_t139;
+        let force_dot_t144 = force_t5 * force_dot_t136;
+        let force_dot_t145 = u_d_sigma * force_dot_t118;
+        let force_dot_t146 = e_v_0 * force_dot_t40;
+        let force_dot_t147 = e_v_0 * force_dot_t146;
+        let force_dot_t148 = force_dot_t147 + force_dot_t145;
+        let force_dot_t149 = force_t1 * force_dot_t148;
+        let force_dot_t150 = force_dot_t149 - force_dot_t144;
+        let force_dot_t151 = force_dot_t143 + force_dot_t150;
+        let force_dot_t152 = params.k * force_dot_t116;
+        let force_dot_t153 = u_sigma_2 * force_dot_t152;
+        let force_dot_t154 = force_t8 * force_t13;
+        let force_dot_t155 = force_dot_t154 + force_dot_t153;
+        let force_dot_t156 = force_dot_t21 * force_dot_t105;
+        let force_dot_t157 = force_t9 * force_t9;
+        let force_dot_t158 = force_dot_t157 * force_dot_t156;
+        let force_dot_t159 = force_t9 * force_dot_t155;
+        let force_dot_t160 = force_t10 * force_dot_t158;
+        let force_dot_t161 = force_dot_t159 - force_dot_t160;
+        let force_dot_t162 = force_dot_t105 + force_dot_t106;
+        let force_dot_t163 = force_t13 + force_dot_t162;
+        let force_dot_t164 = force_dot_t70 * force_dot_t163;
+        let force_dot_t165 = force_dot_t164 + force_dot_t161;
+        let force_dot_t166 = force_t13 * force_dot_t158;
+        let force_dot_t167 = u_d_sigma_2 * force_dot_t105;
+        let force_dot_t168 = e_v_1 * force_dot_t59;
+        let force_dot_t169 = e_v_1 * force_dot_t168;
+        let force_dot_t170 = force_dot_t169 + force_dot_t167;
+        let force_dot_t171 = force_t9 * force_dot_t170;
+        let force_dot_t172 = force_dot_t171 - force_dot_t166;
+        let force_dot_t173 = force_dot_t165 + force_dot_t172;
+        let force_dot_1 = p_star[3][1] - force_dot_t173;
+        let force_dot_0 = p_star[3][0] - force_dot_t151;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t174 = params.k * force_dot_t103;
+        let force_dot_t175 = u_sigma_3 * force_dot_t174;
+        let force_dot_t176 = force_t16 * force_t21;
+        let force_dot_t177 = force_dot_t176 + force_dot_t175;
+        let force_dot_t178 = force_dot_t10 * force_dot_t92;
+        let force_dot_t179 = force_t17 * force_t17;
+        let force_dot_t180 = force_dot_t179 * force_dot_t178;
+        let force_dot_t181 = force_t17 * force_dot_t177;
+        let force_dot_t182 = force_t18 * force_dot_t180;
+        let force_dot_t183 = force_dot_t181 - force_dot_t182;
+        let force_dot_t184 = force_dot_t92 + force_dot_t93;
+        let force_dot_t185 = force_t21 + force_dot_t184;
+        let force_dot_t186 = force_dot_t89 * force_dot_t185;
+        let force_dot_t187 = force_dot_t186 + force_dot_t183;
+        let force_dot_t188 = force_t21 * force_dot_t180;
+        let force_dot_t189 = u_d_sigma_3 * force_dot_t92;
+        let force_dot_t190 = e_v_2 * force_dot_t78;
+        let force_dot_t191 = e_v_2 * force_dot_t190;
+        let force_dot_t192 = force_dot_t191 + force_dot_t189;
         let force_dot_t193 = force_t17 * force_dot_t192;
         let force_dot_t194 = force_dot_t193 - force_dot_t188;
         let force_dot_t195 = force_dot_t187 + force_dot_t194;
-        let force_dot_1 = p_star[3][1] - force_dot_t195;
-        let r_star_dot_t3 = force_1 * force_dot_1;
+        let force_dot_2 = p_star[3][2] - force_dot_t195;
+        let r_star_dot_t3 = force_2 * force_dot_2;
         let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = force_2 * force_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrt(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t23 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t24 = omega_t23 - omega_t22;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t40 = omega_t39 - omega_t38;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = params.k * sigma_int_2;
-        let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let lyapunov_t3 = params.k * sigma_int_3;
-        let lyapunov_t4 = lyapunov_z_3 * lyapunov_z_3;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t54 = state.rot[0] * omega_1;
+        let lyapunov_dot_t55 = state.rot[1] * omega_0;
+        let lyapunov_dot_t56 = lyapunov_dot_t54 - lyapunov_dot_t55;
+        let lyapunov_dot_t57 = r_star_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t58 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t59 = lyapunov_dot_t57 + lyapunov_dot_t58;
+        let lyapunov_dot_t60 = state.rot[3] * omega_1;
+        let lyapunov_dot_t61 = state.rot[4] * omega_0;
+        let lyapunov_dot_t62 = lyapunov_dot_t60 - lyapunov_dot_t61;
+        let lyapunov_dot_t63 = r_star_1 * lyapunov_dot_t62;
+        let lyapunov_dot_t64 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t65 = lyapunov_dot_t63 + lyapunov_dot_t64;
+        let lyapunov_dot_t66 = lyapunov_dot_t59 + lyapunov_dot_t65;
+        let lyapunov_dot_t67 = state.rot[6] * omega_1;
+        let lyapunov_dot_t68 = state.rot[7] * omega_0;
+        let lyapunov_dot_t69 = lyapunov_dot_t67 - lyapunov_dot_t68;
+        let lyapunov_dot_t70 = r_star_2 * lyapunov_dot_t69;
+        let lyapunov_dot_t71 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t72 = lyapunov_dot_t70 + lyapunov_dot_t71;
+        let lyapunov_dot_t73 = lyapunov_dot_t66 + lyapunov_dot_t72;
+        let lyapunov_dot_t74 = lyapunov_z * force_dot_t141;
+        let lyapunov_dot_t75 = e_v_0 * lyapunov_dot_t17;
+        let lyapunov_dot_t76 = params.k * lyapunov_dot_t75;
+        let lyapunov_dot_t77 = lyapunov_dot_t76 + lyapunov_dot_t74;
+        let lyapunov_dot_t78 = lyapunov_z_2 * force_dot_t163;
+        let lyapunov_dot_t79 = e_v_1 * lyapunov_dot_t35;
+        let lyapunov_dot_t80 = params.k * lyapunov_dot_t79;
+        let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t78;
+        let lyapunov_dot_t82 = lyapunov_dot_t77 + lyapunov_dot_t81;
+        let lyapunov_dot_t83 = lyapunov_z_3 * force_dot_t185;
+        let lyapunov_dot_t84 = e_v_2 * lyapunov_dot_t53;
+        let lyapunov_dot_t85 = params.k * lyapunov_dot_t84;
+        let lyapunov_dot_t86 = lyapunov_dot_t85 + lyapunov_dot_t83;
+        let lyapunov_dot_t87 = lyapunov_dot_t82 + lyapunov_dot_t86;
+        let lyapunov_dot_t88 = params.w * lyapunov_dot_t73;
+        let lyapunov_dot = lyapunov_dot_t87 - lyapunov_dot_t88;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = lyapunov_z * lyapunov_z;
+        let lyapunov_t6 = 0.5 * lyapunov_t5;
+        let lyapunov_t7 = params.k * sigma_int;
+        let lyapunov = lyapunov_t7 + lyapunov_t6;
+        let lyapunov_t8 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t9 = 0.5 * lyapunov_t8;
+        let lyapunov_t10 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t10 + lyapunov_t9;
         let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t6 = params.k * sigma_int;
-        let lyapunov_t7 = lyapunov_z * lyapunov_z;
-        let lyapunov_t8 = 0.5 * lyapunov_t7;
-        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t11 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t12 = 0.5 * lyapunov_t11;
+        let lyapunov_t13 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t13 + lyapunov_t12;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t9 = state.rot[2] * r_star_0;
-        let lyapunov_t10 = state.rot[5] * r_star_1;
-        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
-        let lyapunov_t12 = state.rot[8] * r_star_2;
-        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
-        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t14 = 1.0 - lyapunov_t4;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t54 = e_v_0 * lyapunov_dot_t35;
-        let lyapunov_dot_t55 = params.k * lyapunov_dot_t54;
-        let lyapunov_dot_t56 = lyapunov_z_2 * force_dot_t130;
-        let lyapunov_dot_t57 = lyapunov_dot_t55 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = e_v_1 * lyapunov_dot_t53;
-        let lyapunov_dot_t59 = params.k * lyapunov_dot_t58;
-        let lyapunov_dot_t60 = lyapunov_z_3 * force_dot_t165;
-        let lyapunov_dot_t61 = lyapunov_dot_t59 + lyapunov_dot_t60;
-        let lyapunov_dot_t62 = lyapunov_dot_t57 + lyapunov_dot_t61;
-        let lyapunov_dot_t63 = e_v_2 * lyapunov_dot_t17;
-        let lyapunov_dot_t64 = params.k * lyapunov_dot_t63;
-        let lyapunov_dot_t65 = lyapunov_z * force_dot_t95;
-        let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-        let lyapunov_dot_t67 = lyapunov_dot_t62 + lyapunov_dot_t66;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t68 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t69 = state.rot[1] * omega_0;
-        let lyapunov_dot_t70 = lyapunov_dot_t68 - lyapunov_dot_t69;
-        let lyapunov_dot_t71 = r_star_0 * lyapunov_dot_t70;
-        let lyapunov_dot_t72 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t73 = lyapunov_dot_t71 + lyapunov_dot_t72;
-        let lyapunov_dot_t74 = state.rot[3] * omega_1;
-        let lyapunov_dot_t75 = state.rot[4] * omega_0;
-        let lyapunov_dot_t76 = lyapunov_dot_t74 - lyapunov_dot_t75;
-        let lyapunov_dot_t77 = r_star_1 * lyapunov_dot_t76;
-        let lyapunov_dot_t78 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t79 = lyapunov_dot_t77 + lyapunov_dot_t78;
-        let lyapunov_dot_t80 = lyapunov_dot_t73 + lyapunov_dot_t79;
-        let lyapunov_dot_t81 = state.rot[6] * omega_1;
-        let lyapunov_dot_t82 = state.rot[7] * omega_0;
-        let lyapunov_dot_t83 = lyapunov_dot_t81 - lyapunov_dot_t82;
-        let lyapunov_dot_t84 = r_star_2 * lyapunov_dot_t83;
-        let lyapunov_dot_t85 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t86 = lyapunov_dot_t84 + lyapunov_dot_t85;
-        let lyapunov_dot_t87 = lyapunov_dot_t80 + lyapunov_dot_t86;
-        let lyapunov_dot_t88 = params.w * lyapunov_dot_t87;
-        let lyapunov_dot = lyapunov_dot_t67 - lyapunov_dot_t88;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -1711,10 +1711,10 @@ pub mod bounded_thesis {
             let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
                 let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
@@ -1724,10 +1724,10 @@ pub mod bounded_thesis {
                     let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -1750,507 +1750,506 @@ pub mod bounded_thesis {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t18, lyapunov_dot_t17): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
-            let sigma_int_t0 = -0.525 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let sigma_int_t1 = e_p_2 * e_p_2;
-            let sigma_int_t2 = sigma_int_t1 * sigma_int_t1;
-            let sigma_int_t3 = e_p_2 * sigma_int_t2;
-            let sigma_int_t4 = -0.5 * sigma_int_t2;
-            let sigma_int_t5 = e_p_2 * sigma_int_t1;
-            let lyapunov_dot_t0 = e_p_2 * sigma_int_t5;
-            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
-            let lyapunov_dot_t2 = sigma_int_t2 + lyapunov_dot_t1;
-            let lyapunov_dot_t3 = -2.0 * sigma_int_t5;
-            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
-                let knee_u = -1.5 - e_p_2;
-                let knee_t0 = knee_u * knee_u;
-                let knee_t1 = knee_u * knee_t0;
-                let knee_t2 = 1.0 + knee_t1;
-                let knee_t3 = knee_t0 * knee_t0;
-                let knee_t4 = 0.5 * knee_t3;
-                let knee = knee_t2 + knee_t4;
-                let u_sigma_t0 = -knee;
-                let u_d_sigma_t0 = -3.0 * knee_t0;
-                let u_d_sigma_t1 = -2.0 * knee_t1;
-                let u_d_sigma_t2 = u_d_sigma_t0 + u_d_sigma_t1;
-                let u_d_sigma_t3 = -u_d_sigma_t2;
-                let sigma_int_t6 = -0.1 * sigma_int_t3;
-                let sigma_int_t7 = sigma_int_t6 + sigma_int_t4;
-                let sigma_int_t8 = -0.75 * sigma_int_t5;
-                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
-                let sigma_int_t10 = -0.15625 * e_p_2;
-                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
-                let sigma_int_t12 = sigma_int_t11 - 0.01875;
-                let force_dot_t11 = knee_u + knee_t0;
-                let force_dot_t12 = -6.0 * force_dot_t11;
-                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
-                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
-                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
-                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t12, lyapunov_dot_t8)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
-                    let sigma_int_t13 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t13, 0.0, e_p_2)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
-                        let knee_u_2 = e_p_2 - 1.5;
-                        let knee_t5 = knee_u_2 * knee_u_2;
-                        let knee_t6 = knee_u_2 * knee_t5;
-                        let knee_t7 = 1.0 + knee_t6;
-                        let knee_t8 = knee_t5 * knee_t5;
-                        let knee_t9 = 0.5 * knee_t8;
-                        let knee_2 = knee_t7 + knee_t9;
-                        let u_d_sigma_t4 = 3.0 * knee_t5;
-                        let u_d_sigma_t5 = 2.0 * knee_t6;
-                        let u_d_sigma_t6 = u_d_sigma_t4 + u_d_sigma_t5;
-                        let sigma_int_t14 = 0.15625 * e_p_2;
-                        let sigma_int_t15 = 0.75 * sigma_int_t5;
-                        let sigma_int_t16 = 0.1 * sigma_int_t3;
-                        let sigma_int_t17 = sigma_int_t4 + sigma_int_t16;
-                        let sigma_int_t18 = sigma_int_t15 + sigma_int_t17;
-                        let sigma_int_t19 = sigma_int_t14 + sigma_int_t18;
-                        let sigma_int_t20 = sigma_int_t19 - 0.01875;
-                        let force_dot_t13 = knee_u_2 + knee_t5;
-                        let force_dot_t14 = 6.0 * force_dot_t13;
-                        let lyapunov_dot_t9 = 2.25 * sigma_int_t1;
-                        let lyapunov_dot_t10 = 0.1 * lyapunov_dot_t2;
-                        let lyapunov_dot_t11 = lyapunov_dot_t3 + lyapunov_dot_t10;
-                        let lyapunov_dot_t12 = lyapunov_dot_t9 + lyapunov_dot_t11;
-                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
-                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t14, lyapunov_dot_t13)
-                    } else {
-                        let sigma_int_t21 = e_p_2 - 0.525;
-                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t15, lyapunov_dot_t14)
-                };
-                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t16, lyapunov_dot_t15)
-            };
-            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t17, lyapunov_dot_t16)
-        };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 {
-            1.0
-        } else {
-            psi_t4
-        };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let u_omega = e_v_2 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_dot_t29): (f32, f32) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t28): (f32, f32) = if lyapunov_z < -0.5 {
-                let knee_u_3 = -1.5 - lyapunov_z;
-                let knee_t10 = knee_u_3 * knee_u_3;
-                let knee_t11 = knee_u_3 * knee_t10;
-                let knee_t12 = 1.0 + knee_t11;
-                let knee_t13 = knee_t10 * knee_t10;
-                let knee_t14 = 0.5 * knee_t13;
-                let knee_3 = knee_t12 + knee_t14;
-                let sigma_t0 = -knee_3;
-                let force_dot_t19 = -3.0 * knee_t10;
-                let force_dot_t20 = -2.0 * knee_t11;
-                let force_dot_t21 = force_dot_t19 + force_dot_t20;
-                let force_dot_t22 = -force_dot_t21;
-                (sigma_t0, force_dot_t22)
-            } else {
-                let (sigma_t2, force_dot_t27): (f32, f32) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t26): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let knee_u_4 = lyapunov_z - 1.5;
-                        let knee_t15 = knee_u_4 * knee_u_4;
-                        let knee_t16 = knee_u_4 * knee_t15;
-                        let knee_t17 = 1.0 + knee_t16;
-                        let knee_t18 = knee_t15 * knee_t15;
-                        let knee_t19 = 0.5 * knee_t18;
-                        let knee_4 = knee_t17 + knee_t19;
-                        let force_dot_t23 = 3.0 * knee_t15;
-                        let force_dot_t24 = 2.0 * knee_t16;
-                        let force_dot_t25 = force_dot_t23 + force_dot_t24;
-                        (knee_4, force_dot_t25)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t26)
-                };
-                (sigma_t2, force_dot_t27)
-            };
-            (sigma_t3, force_dot_t28)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t30 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t40): (f32, f32, f32) = if e_v_0 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t31 = 36.0 + force_dot_t30;
-            let force_dot_t32 = 0.041666668 * force_dot_t31;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t32)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666668 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t39): (f32, f32, f32) = if e_v_0 < -1.0 {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1 < -1.0 {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let u_d_omega_t22 = switch_21 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t33 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t33)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t38): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t37): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t34 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t34)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t35 = force_dot_t30 - 36.0;
-                        let force_dot_t36 = 0.041666668 * force_dot_t35;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t36)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666668 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t37)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t38)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t39)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t48, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
-            let sigma_int_t25 = -0.525 - e_p_0;
-            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
-        } else {
-            let sigma_int_t26 = e_p_0 * e_p_0;
-            let sigma_int_t27 = sigma_int_t26 * sigma_int_t26;
-            let sigma_int_t28 = e_p_0 * sigma_int_t27;
-            let sigma_int_t29 = -0.5 * sigma_int_t27;
-            let sigma_int_t30 = e_p_0 * sigma_int_t26;
-            let lyapunov_dot_t18 = e_p_0 * sigma_int_t30;
-            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-            let lyapunov_dot_t20 = sigma_int_t27 + lyapunov_dot_t19;
-            let lyapunov_dot_t21 = -2.0 * sigma_int_t30;
-            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
-                let knee_u_5 = -1.5 - e_p_0;
-                let knee_t20 = knee_u_5 * knee_u_5;
-                let knee_t21 = knee_u_5 * knee_t20;
-                let knee_t22 = 1.0 + knee_t21;
-                let knee_t23 = knee_t20 * knee_t20;
-                let knee_t24 = 0.5 * knee_t23;
-                let knee_5 = knee_t22 + knee_t24;
-                let u_sigma_t4 = -knee_5;
-                let u_d_sigma_t10 = -3.0 * knee_t20;
-                let u_d_sigma_t11 = -2.0 * knee_t21;
-                let u_d_sigma_t12 = u_d_sigma_t10 + u_d_sigma_t11;
-                let u_d_sigma_t13 = -u_d_sigma_t12;
-                let sigma_int_t31 = -0.1 * sigma_int_t28;
-                let sigma_int_t32 = sigma_int_t31 + sigma_int_t29;
-                let sigma_int_t33 = -0.75 * sigma_int_t30;
-                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
-                let sigma_int_t35 = -0.15625 * e_p_0;
-                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
-                let sigma_int_t37 = sigma_int_t36 - 0.01875;
-                let force_dot_t41 = knee_u_5 + knee_t20;
-                let force_dot_t42 = -6.0 * force_dot_t41;
-                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
-                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
-                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
-                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
-                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t42, lyapunov_dot_t26)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
-                    let sigma_int_t38 = 0.5 * sigma_int_t26;
-                    (e_p_0, 1.0, sigma_int_t38, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let knee_u_6 = e_p_0 - 1.5;
-                        let knee_t25 = knee_u_6 * knee_u_6;
-                        let knee_t26 = knee_u_6 * knee_t25;
-                        let knee_t27 = 1.0 + knee_t26;
-                        let knee_t28 = knee_t25 * knee_t25;
-                        let knee_t29 = 0.5 * knee_t28;
-                        let knee_6 = knee_t27 + knee_t29;
-                        let u_d_sigma_t14 = 3.0 * knee_t25;
-                        let u_d_sigma_t15 = 2.0 * knee_t26;
-                        let u_d_sigma_t16 = u_d_sigma_t14 + u_d_sigma_t15;
-                        let sigma_int_t39 = 0.15625 * e_p_0;
-                        let sigma_int_t40 = 0.75 * sigma_int_t30;
-                        let sigma_int_t41 = 0.1 * sigma_int_t28;
-                        let sigma_int_t42 = sigma_int_t29 + sigma_int_t41;
-                        let sigma_int_t43 = sigma_int_t40 + sigma_int_t42;
-                        let sigma_int_t44 = sigma_int_t39 + sigma_int_t43;
-                        let sigma_int_t45 = sigma_int_t44 - 0.01875;
-                        let force_dot_t43 = knee_u_6 + knee_t25;
-                        let force_dot_t44 = 6.0 * force_dot_t43;
-                        let lyapunov_dot_t27 = 2.25 * sigma_int_t26;
-                        let lyapunov_dot_t28 = 0.1 * lyapunov_dot_t20;
-                        let lyapunov_dot_t29 = lyapunov_dot_t21 + lyapunov_dot_t28;
-                        let lyapunov_dot_t30 = lyapunov_dot_t27 + lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
-                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t44, lyapunov_dot_t31)
-                    } else {
-                        let sigma_int_t46 = e_p_0 - 0.525;
-                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t45, lyapunov_dot_t32)
-                };
-                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t46, lyapunov_dot_t33)
-            };
-            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t47, lyapunov_dot_t34)
-        };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
-        let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
-        let psi_t8 = 1.0 + psi_t7;
-        let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 {
-            1.0
-        } else {
-            psi_t9
-        };
-        let force_t12 = params.k * psi_2;
-        let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
-        let u_omega_2 = e_v_0 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_dot_t59): (f32, f32) = if lyapunov_z_2 < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t7, force_dot_t58): (f32, f32) = if lyapunov_z_2 < -0.5 {
-                let knee_u_7 = -1.5 - lyapunov_z_2;
-                let knee_t30 = knee_u_7 * knee_u_7;
-                let knee_t31 = knee_u_7 * knee_t30;
-                let knee_t32 = 1.0 + knee_t31;
-                let knee_t33 = knee_t30 * knee_t30;
-                let knee_t34 = 0.5 * knee_t33;
-                let knee_7 = knee_t32 + knee_t34;
-                let sigma_t4 = -knee_7;
-                let force_dot_t49 = -3.0 * knee_t30;
-                let force_dot_t50 = -2.0 * knee_t31;
-                let force_dot_t51 = force_dot_t49 + force_dot_t50;
-                let force_dot_t52 = -force_dot_t51;
-                (sigma_t4, force_dot_t52)
-            } else {
-                let (sigma_t6, force_dot_t57): (f32, f32) = if lyapunov_z_2 <= 0.5 {
-                    (lyapunov_z_2, 1.0)
-                } else {
-                    let (sigma_t5, force_dot_t56): (f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let knee_u_8 = lyapunov_z_2 - 1.5;
-                        let knee_t35 = knee_u_8 * knee_u_8;
-                        let knee_t36 = knee_u_8 * knee_t35;
-                        let knee_t37 = 1.0 + knee_t36;
-                        let knee_t38 = knee_t35 * knee_t35;
-                        let knee_t39 = 0.5 * knee_t38;
-                        let knee_8 = knee_t37 + knee_t39;
-                        let force_dot_t53 = 3.0 * knee_t35;
-                        let force_dot_t54 = 2.0 * knee_t36;
-                        let force_dot_t55 = force_dot_t53 + force_dot_t54;
-                        (knee_8, force_dot_t55)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t5, force_dot_t56)
-                };
-                (sigma_t6, force_dot_t57)
-            };
-            (sigma_t7, force_dot_t58)
-        };
-        let force_t15 = sigma_2 + force_t14;
-        let force_t16 = force_t15 + force_t11;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t46 = e_v_0 * e_v_0;
+        let omega_1_excess_t47 = e_v_0 * omega_1_excess_t46;
         let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let omega_1_excess_t49 = 28.0 * e_v_0;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t60 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t70): (f32, f32, f32) = if e_v_1 < -2.0 {
+        let force_dot_t22 = 24.0 * e_v_0;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
             let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
             let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t35 = 36.0 * e_v_0;
             let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
-            let force_dot_t61 = 36.0 + force_dot_t60;
-            let force_dot_t62 = 0.041666668 * force_dot_t61;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t62)
+            let force_dot_t23 = 36.0 + force_dot_t22;
+            let force_dot_t24 = 0.041666668 * force_dot_t23;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t69): (f32, f32, f32) = if e_v_1 < -1.0 {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_0 < -1.0 {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t55 = switch_13 * switch_13;
+                let u_d_omega_t39 = switch_13 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
                 let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t63 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t63)
+                let force_dot_t25 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t68): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t67): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t58 = switch_14 * switch_14;
+                        let u_d_omega_t41 = switch_14 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
                         let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t64 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t64)
+                        let force_dot_t26 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t26)
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
                         let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t43 = -36.0 * e_v_0;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
-                        let force_dot_t65 = force_dot_t60 - 36.0;
-                        let force_dot_t66 = 0.041666668 * force_dot_t65;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t66)
+                        let force_dot_t27 = force_dot_t22 - 36.0;
+                        let force_dot_t28 = 0.041666668 * force_dot_t27;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t28)
                     };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t67)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t29)
                 };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t68)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t30)
             };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t69)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t31)
         };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t40, lyapunov_dot_t17): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.525 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let sigma_int_t1 = e_p_0 * e_p_0;
+            let sigma_int_t2 = e_p_0 * sigma_int_t1;
+            let lyapunov_dot_t0 = e_p_0 * sigma_int_t2;
+            let lyapunov_dot_t1 = 4.0 * lyapunov_dot_t0;
+            let sigma_int_t3 = sigma_int_t1 * sigma_int_t1;
+            let lyapunov_dot_t2 = sigma_int_t3 + lyapunov_dot_t1;
+            let sigma_int_t4 = e_p_0 * sigma_int_t3;
+            let sigma_int_t5 = -0.5 * sigma_int_t3;
+            let lyapunov_dot_t3 = -2.0 * sigma_int_t2;
+            let (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t39, lyapunov_dot_t16): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let lyapunov_dot_t4 = -0.1 * lyapunov_dot_t2;
+                let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -2.25 * sigma_int_t1;
+                let lyapunov_dot_t7 = lyapunov_dot_t5 + lyapunov_dot_t6;
+                let sigma_int_t6 = -0.1 * sigma_int_t4;
+                let sigma_int_t7 = sigma_int_t6 + sigma_int_t5;
+                let sigma_int_t8 = -0.75 * sigma_int_t2;
+                let sigma_int_t9 = sigma_int_t7 + sigma_int_t8;
+                let sigma_int_t10 = -0.15625 * e_p_0;
+                let sigma_int_t11 = sigma_int_t9 + sigma_int_t10;
+                let knee_u = -1.5 - e_p_0;
+                let knee_t0 = knee_u * knee_u;
+                let knee_t1 = knee_u * knee_t0;
+                let u_d_sigma_t0 = -2.0 * knee_t1;
+                let u_d_sigma_t1 = -3.0 * knee_t0;
+                let u_d_sigma_t2 = u_d_sigma_t1 + u_d_sigma_t0;
+                let force_dot_t33 = knee_u + knee_t0;
+                let knee_t2 = 1.0 + knee_t1;
+                let knee_t3 = knee_t0 * knee_t0;
+                let knee_t4 = 0.5 * knee_t3;
+                let knee = knee_t2 + knee_t4;
+                let u_sigma_t0 = -knee;
+                let u_d_sigma_t3 = -u_d_sigma_t2;
+                let sigma_int_t12 = sigma_int_t11 - 0.01875;
+                let force_dot_t34 = -6.0 * force_dot_t33;
+                let lyapunov_dot_t8 = lyapunov_dot_t7 - 0.15625;
+                (u_sigma_t0, u_d_sigma_t3, sigma_int_t12, force_dot_t34, lyapunov_dot_t8)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t38, lyapunov_dot_t15): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t13 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t13, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t37, lyapunov_dot_t14): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let knee_u_2 = e_p_0 - 1.5;
+                        let knee_t5 = knee_u_2 * knee_u_2;
+                        let knee_t6 = knee_t5 * knee_t5;
+                        let knee_t7 = 0.5 * knee_t6;
+                        let knee_t8 = knee_u_2 * knee_t5;
+                        let knee_t9 = 1.0 + knee_t8;
+                        let knee_2 = knee_t9 + knee_t7;
+                        let u_d_sigma_t4 = 2.0 * knee_t8;
+                        let u_d_sigma_t5 = 3.0 * knee_t5;
+                        let u_d_sigma_t6 = u_d_sigma_t5 + u_d_sigma_t4;
+                        let lyapunov_dot_t9 = 0.1 * lyapunov_dot_t2;
+                        let lyapunov_dot_t10 = lyapunov_dot_t3 + lyapunov_dot_t9;
+                        let lyapunov_dot_t11 = 2.25 * sigma_int_t1;
+                        let lyapunov_dot_t12 = lyapunov_dot_t11 + lyapunov_dot_t10;
+                        let force_dot_t35 = knee_u_2 + knee_t5;
+                        let sigma_int_t14 = 0.1 * sigma_int_t4;
+                        let sigma_int_t15 = sigma_int_t5 + sigma_int_t14;
+                        let sigma_int_t16 = 0.75 * sigma_int_t2;
+                        let sigma_int_t17 = sigma_int_t16 + sigma_int_t15;
+                        let sigma_int_t18 = 0.15625 * e_p_0;
+                        let sigma_int_t19 = sigma_int_t18 + sigma_int_t17;
+                        let sigma_int_t20 = sigma_int_t19 - 0.01875;
+                        let force_dot_t36 = 6.0 * force_dot_t35;
+                        let lyapunov_dot_t13 = 0.15625 + lyapunov_dot_t12;
+                        (knee_2, u_d_sigma_t6, sigma_int_t20, force_dot_t36, lyapunov_dot_t13)
+                    } else {
+                        let sigma_int_t21 = e_p_0 - 0.525;
+                        (1.0, 0.0, sigma_int_t21, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t7, sigma_int_t22, force_dot_t37, lyapunov_dot_t14)
+                };
+                (u_sigma_t2, u_d_sigma_t8, sigma_int_t23, force_dot_t38, lyapunov_dot_t15)
+            };
+            (u_sigma_t3, u_d_sigma_t9, sigma_int_t24, force_dot_t39, lyapunov_dot_t16)
+        };
+        let u_omega = e_v_0 + omega_1_excess_3;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess_3 * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t50;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t51): (f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t50): (f32, f32) = if lyapunov_z < -0.5 {
+                let knee_u_3 = -1.5 - lyapunov_z;
+                let knee_t10 = knee_u_3 * knee_u_3;
+                let knee_t11 = knee_u_3 * knee_t10;
+                let force_dot_t41 = -2.0 * knee_t11;
+                let force_dot_t42 = -3.0 * knee_t10;
+                let force_dot_t43 = force_dot_t42 + force_dot_t41;
+                let knee_t12 = 1.0 + knee_t11;
+                let knee_t13 = knee_t10 * knee_t10;
+                let knee_t14 = 0.5 * knee_t13;
+                let knee_3 = knee_t12 + knee_t14;
+                let sigma_t0 = -knee_3;
+                let force_dot_t44 = -force_dot_t43;
+                (sigma_t0, force_dot_t44)
+            } else {
+                let (sigma_t2, force_dot_t49): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t48): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let knee_u_4 = lyapunov_z - 1.5;
+                        let knee_t15 = knee_u_4 * knee_u_4;
+                        let knee_t16 = knee_u_4 * knee_t15;
+                        let knee_t17 = knee_t15 * knee_t15;
+                        let knee_t18 = 0.5 * knee_t17;
+                        let knee_t19 = 1.0 + knee_t16;
+                        let knee_4 = knee_t19 + knee_t18;
+                        let force_dot_t45 = 2.0 * knee_t16;
+                        let force_dot_t46 = 3.0 * knee_t15;
+                        let force_dot_t47 = force_dot_t46 + force_dot_t45;
+                        (knee_4, force_dot_t47)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t48)
+                };
+                (sigma_t2, force_dot_t49)
+            };
+            (sigma_t3, force_dot_t50)
+        };
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t78, lyapunov_dot_t53): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t50 = -0.525 - e_p_1;
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t59, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t25 = -0.525 - e_p_1;
+            (-1.0, 0.0, sigma_int_t25, 0.0, -1.0)
+        } else {
+            let sigma_int_t26 = e_p_1 * e_p_1;
+            let sigma_int_t27 = e_p_1 * sigma_int_t26;
+            let lyapunov_dot_t18 = e_p_1 * sigma_int_t27;
+            let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+            let sigma_int_t28 = sigma_int_t26 * sigma_int_t26;
+            let lyapunov_dot_t20 = sigma_int_t28 + lyapunov_dot_t19;
+            let sigma_int_t29 = e_p_1 * sigma_int_t28;
+            let sigma_int_t30 = -0.5 * sigma_int_t28;
+            let lyapunov_dot_t21 = -2.0 * sigma_int_t27;
+            let (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t58, lyapunov_dot_t34): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let lyapunov_dot_t22 = -0.1 * lyapunov_dot_t20;
+                let lyapunov_dot_t23 = lyapunov_dot_t21 + lyapunov_dot_t22;
+                let lyapunov_dot_t24 = -2.25 * sigma_int_t26;
+                let lyapunov_dot_t25 = lyapunov_dot_t23 + lyapunov_dot_t24;
+                let sigma_int_t31 = -0.1 * sigma_int_t29;
+                let sigma_int_t32 = sigma_int_t31 + sigma_int_t30;
+                let sigma_int_t33 = -0.75 * sigma_int_t27;
+                let sigma_int_t34 = sigma_int_t32 + sigma_int_t33;
+                let sigma_int_t35 = -0.15625 * e_p_1;
+                let sigma_int_t36 = sigma_int_t34 + sigma_int_t35;
+                let knee_u_5 = -1.5 - e_p_1;
+                let knee_t20 = knee_u_5 * knee_u_5;
+                let knee_t21 = knee_u_5 * knee_t20;
+                let u_d_sigma_t10 = -2.0 * knee_t21;
+                let u_d_sigma_t11 = -3.0 * knee_t20;
+                let u_d_sigma_t12 = u_d_sigma_t11 + u_d_sigma_t10;
+                let force_dot_t52 = knee_u_5 + knee_t20;
+                let knee_t22 = 1.0 + knee_t21;
+                let knee_t23 = knee_t20 * knee_t20;
+                let knee_t24 = 0.5 * knee_t23;
+                let knee_5 = knee_t22 + knee_t24;
+                let u_sigma_t4 = -knee_5;
+                let u_d_sigma_t13 = -u_d_sigma_t12;
+                let sigma_int_t37 = sigma_int_t36 - 0.01875;
+                let force_dot_t53 = -6.0 * force_dot_t52;
+                let lyapunov_dot_t26 = lyapunov_dot_t25 - 0.15625;
+                (u_sigma_t4, u_d_sigma_t13, sigma_int_t37, force_dot_t53, lyapunov_dot_t26)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t57, lyapunov_dot_t33): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t38 = 0.5 * sigma_int_t26;
+                    (e_p_1, 1.0, sigma_int_t38, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t56, lyapunov_dot_t32): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let knee_u_6 = e_p_1 - 1.5;
+                        let knee_t25 = knee_u_6 * knee_u_6;
+                        let knee_t26 = knee_t25 * knee_t25;
+                        let knee_t27 = 0.5 * knee_t26;
+                        let knee_t28 = knee_u_6 * knee_t25;
+                        let knee_t29 = 1.0 + knee_t28;
+                        let knee_6 = knee_t29 + knee_t27;
+                        let u_d_sigma_t14 = 2.0 * knee_t28;
+                        let u_d_sigma_t15 = 3.0 * knee_t25;
+                        let u_d_sigma_t16 = u_d_sigma_t15 + u_d_sigma_t14;
+                        let lyapunov_dot_t27 = 0.1 * lyapunov_dot_t20;
+                        let lyapunov_dot_t28 = lyapunov_dot_t21 + lyapunov_dot_t27;
+                        let lyapunov_dot_t29 = 2.25 * sigma_int_t26;
+                        let lyapunov_dot_t30 = lyapunov_dot_t29 + lyapunov_dot_t28;
+                        let force_dot_t54 = knee_u_6 + knee_t25;
+                        let sigma_int_t39 = 0.1 * sigma_int_t29;
+                        let sigma_int_t40 = sigma_int_t30 + sigma_int_t39;
+                        let sigma_int_t41 = 0.75 * sigma_int_t27;
+                        let sigma_int_t42 = sigma_int_t41 + sigma_int_t40;
+                        let sigma_int_t43 = 0.15625 * e_p_1;
+                        let sigma_int_t44 = sigma_int_t43 + sigma_int_t42;
+                        let sigma_int_t45 = sigma_int_t44 - 0.01875;
+                        let force_dot_t55 = 6.0 * force_dot_t54;
+                        let lyapunov_dot_t31 = 0.15625 + lyapunov_dot_t30;
+                        (knee_6, u_d_sigma_t16, sigma_int_t45, force_dot_t55, lyapunov_dot_t31)
+                    } else {
+                        let sigma_int_t46 = e_p_1 - 0.525;
+                        (1.0, 0.0, sigma_int_t46, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t17, sigma_int_t47, force_dot_t56, lyapunov_dot_t32)
+                };
+                (u_sigma_t6, u_d_sigma_t18, sigma_int_t48, force_dot_t57, lyapunov_dot_t33)
+            };
+            (u_sigma_t7, u_d_sigma_t19, sigma_int_t49, force_dot_t58, lyapunov_dot_t34)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
+        let (sigma_2, force_dot_t70): (f32, f32) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t69): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let knee_u_7 = -1.5 - lyapunov_z_2;
+                let knee_t30 = knee_u_7 * knee_u_7;
+                let knee_t31 = knee_u_7 * knee_t30;
+                let force_dot_t60 = -2.0 * knee_t31;
+                let force_dot_t61 = -3.0 * knee_t30;
+                let force_dot_t62 = force_dot_t61 + force_dot_t60;
+                let knee_t32 = 1.0 + knee_t31;
+                let knee_t33 = knee_t30 * knee_t30;
+                let knee_t34 = 0.5 * knee_t33;
+                let knee_7 = knee_t32 + knee_t34;
+                let sigma_t4 = -knee_7;
+                let force_dot_t63 = -force_dot_t62;
+                (sigma_t4, force_dot_t63)
+            } else {
+                let (sigma_t6, force_dot_t68): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t67): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let knee_u_8 = lyapunov_z_2 - 1.5;
+                        let knee_t35 = knee_u_8 * knee_u_8;
+                        let knee_t36 = knee_u_8 * knee_t35;
+                        let knee_t37 = knee_t35 * knee_t35;
+                        let knee_t38 = 0.5 * knee_t37;
+                        let knee_t39 = 1.0 + knee_t36;
+                        let knee_8 = knee_t39 + knee_t38;
+                        let force_dot_t64 = 2.0 * knee_t36;
+                        let force_dot_t65 = 3.0 * knee_t35;
+                        let force_dot_t66 = force_dot_t65 + force_dot_t64;
+                        (knee_8, force_dot_t66)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t67)
+                };
+                (sigma_t6, force_dot_t68)
+            };
+            (sigma_t7, force_dot_t69)
+        };
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t78, lyapunov_dot_t53): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+            let sigma_int_t50 = -0.525 - e_p_2;
             (-1.0, 0.0, sigma_int_t50, 0.0, -1.0)
         } else {
-            let sigma_int_t51 = e_p_1 * e_p_1;
-            let sigma_int_t52 = sigma_int_t51 * sigma_int_t51;
-            let sigma_int_t53 = e_p_1 * sigma_int_t52;
-            let sigma_int_t54 = -0.5 * sigma_int_t52;
-            let sigma_int_t55 = e_p_1 * sigma_int_t51;
-            let lyapunov_dot_t36 = e_p_1 * sigma_int_t55;
+            let sigma_int_t51 = e_p_2 * e_p_2;
+            let sigma_int_t52 = e_p_2 * sigma_int_t51;
+            let lyapunov_dot_t36 = e_p_2 * sigma_int_t52;
             let lyapunov_dot_t37 = 4.0 * lyapunov_dot_t36;
-            let lyapunov_dot_t38 = sigma_int_t52 + lyapunov_dot_t37;
-            let lyapunov_dot_t39 = -2.0 * sigma_int_t55;
-            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let knee_u_9 = -1.5 - e_p_1;
+            let sigma_int_t53 = sigma_int_t51 * sigma_int_t51;
+            let lyapunov_dot_t38 = sigma_int_t53 + lyapunov_dot_t37;
+            let sigma_int_t54 = e_p_2 * sigma_int_t53;
+            let sigma_int_t55 = -0.5 * sigma_int_t53;
+            let lyapunov_dot_t39 = -2.0 * sigma_int_t52;
+            let (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                let lyapunov_dot_t40 = -0.1 * lyapunov_dot_t38;
+                let lyapunov_dot_t41 = lyapunov_dot_t39 + lyapunov_dot_t40;
+                let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
+                let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
+                let sigma_int_t56 = -0.1 * sigma_int_t54;
+                let sigma_int_t57 = sigma_int_t56 + sigma_int_t55;
+                let sigma_int_t58 = -0.75 * sigma_int_t52;
+                let sigma_int_t59 = sigma_int_t57 + sigma_int_t58;
+                let sigma_int_t60 = -0.15625 * e_p_2;
+                let sigma_int_t61 = sigma_int_t59 + sigma_int_t60;
+                let knee_u_9 = -1.5 - e_p_2;
                 let knee_t40 = knee_u_9 * knee_u_9;
                 let knee_t41 = knee_u_9 * knee_t40;
+                let u_d_sigma_t20 = -2.0 * knee_t41;
+                let u_d_sigma_t21 = -3.0 * knee_t40;
+                let u_d_sigma_t22 = u_d_sigma_t21 + u_d_sigma_t20;
+                let force_dot_t71 = knee_u_9 + knee_t40;
                 let knee_t42 = 1.0 + knee_t41;
                 let knee_t43 = knee_t40 * knee_t40;
                 let knee_t44 = 0.5 * knee_t43;
                 let knee_9 = knee_t42 + knee_t44;
                 let u_sigma_t8 = -knee_9;
-                let u_d_sigma_t20 = -3.0 * knee_t40;
-                let u_d_sigma_t21 = -2.0 * knee_t41;
-                let u_d_sigma_t22 = u_d_sigma_t20 + u_d_sigma_t21;
                 let u_d_sigma_t23 = -u_d_sigma_t22;
-                let sigma_int_t56 = -0.1 * sigma_int_t53;
-                let sigma_int_t57 = sigma_int_t56 + sigma_int_t54;
-                let sigma_int_t58 = -0.75 * sigma_int_t55;
-                let sigma_int_t59 = sigma_int_t57 + sigma_int_t58;
-                let sigma_int_t60 = -0.15625 * e_p_1;
-                let sigma_int_t61 = sigma_int_t59 + sigma_int_t60;
                 let sigma_int_t62 = sigma_int_t61 - 0.01875;
-                let force_dot_t71 = knee_u_9 + knee_t40;
                 let force_dot_t72 = -6.0 * force_dot_t71;
-                let lyapunov_dot_t40 = -0.1 * lyapunov_dot_t38;
-                let lyapunov_dot_t41 = lyapunov_dot_t39 + lyapunov_dot_t40;
-                let lyapunov_dot_t42 = -2.25 * sigma_int_t51;
-                let lyapunov_dot_t43 = lyapunov_dot_t41 + lyapunov_dot_t42;
                 let lyapunov_dot_t44 = lyapunov_dot_t43 - 0.15625;
                 (u_sigma_t8, u_d_sigma_t23, sigma_int_t62, force_dot_t72, lyapunov_dot_t44)
             } else {
-                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                let (u_sigma_t10, u_d_sigma_t28, sigma_int_t73, force_dot_t76, lyapunov_dot_t51): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
                     let sigma_int_t63 = 0.5 * sigma_int_t51;
-                    (e_p_1, 1.0, sigma_int_t63, 0.0, e_p_1)
+                    (e_p_2, 1.0, sigma_int_t63, 0.0, e_p_2)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let knee_u_10 = e_p_1 - 1.5;
+                    let (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        let knee_u_10 = e_p_2 - 1.5;
                         let knee_t45 = knee_u_10 * knee_u_10;
-                        let knee_t46 = knee_u_10 * knee_t45;
-                        let knee_t47 = 1.0 + knee_t46;
-                        let knee_t48 = knee_t45 * knee_t45;
-                        let knee_t49 = 0.5 * knee_t48;
-                        let knee_10 = knee_t47 + knee_t49;
-                        let u_d_sigma_t24 = 3.0 * knee_t45;
-                        let u_d_sigma_t25 = 2.0 * knee_t46;
-                        let u_d_sigma_t26 = u_d_sigma_t24 + u_d_sigma_t25;
-                        let sigma_int_t64 = 0.15625 * e_p_1;
-                        let sigma_int_t65 = 0.75 * sigma_int_t55;
-                        let sigma_int_t66 = 0.1 * sigma_int_t53;
-                        let sigma_int_t67 = sigma_int_t54 + sigma_int_t66;
-                        let sigma_int_t68 = sigma_int_t65 + sigma_int_t67;
-                        let sigma_int_t69 = sigma_int_t64 + sigma_int_t68;
-                        let sigma_int_t70 = sigma_int_t69 - 0.01875;
+                        let knee_t46 = knee_t45 * knee_t45;
+                        let knee_t47 = 0.5 * knee_t46;
+                        let knee_t48 = knee_u_10 * knee_t45;
+                        let knee_t49 = 1.0 + knee_t48;
+                        let knee_10 = knee_t49 + knee_t47;
+                        let u_d_sigma_t24 = 2.0 * knee_t48;
+                        let u_d_sigma_t25 = 3.0 * knee_t45;
+                        let u_d_sigma_t26 = u_d_sigma_t25 + u_d_sigma_t24;
+                        let lyapunov_dot_t45 = 0.1 * lyapunov_dot_t38;
+                        let lyapunov_dot_t46 = lyapunov_dot_t39 + lyapunov_dot_t45;
+                        let lyapunov_dot_t47 = 2.25 * sigma_int_t51;
+                        let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
                         let force_dot_t73 = knee_u_10 + knee_t45;
+                        let sigma_int_t64 = 0.1 * sigma_int_t54;
+                        let sigma_int_t65 = sigma_int_t55 + sigma_int_t64;
+                        let sigma_int_t66 = 0.75 * sigma_int_t52;
+                        let sigma_int_t67 = sigma_int_t66 + sigma_int_t65;
+                        let sigma_int_t68 = 0.15625 * e_p_2;
+                        let sigma_int_t69 = sigma_int_t68 + sigma_int_t67;
+                        let sigma_int_t70 = sigma_int_t69 - 0.01875;
                         let force_dot_t74 = 6.0 * force_dot_t73;
-                        let lyapunov_dot_t45 = 2.25 * sigma_int_t51;
-                        let lyapunov_dot_t46 = 0.1 * lyapunov_dot_t38;
-                        let lyapunov_dot_t47 = lyapunov_dot_t39 + lyapunov_dot_t46;
-                        let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
                         let lyapunov_dot_t49 = 0.15625 + lyapunov_dot_t48;
                         (knee_10, u_d_sigma_t26, sigma_int_t70, force_dot_t74, lyapunov_dot_t49)
                     } else {
-                        let sigma_int_t71 = e_p_1 - 0.525;
+                        let sigma_int_t71 = e_p_2 - 0.525;
                         (1.0, 0.0, sigma_int_t71, 0.0, 1.0)
                     };
                     (u_sigma_t9, u_d_sigma_t27, sigma_int_t72, force_dot_t75, lyapunov_dot_t50)
@@ -2259,24 +2258,24 @@ pub mod bounded_thesis {
             };
             (u_sigma_t11, u_d_sigma_t29, sigma_int_t74, force_dot_t77, lyapunov_dot_t52)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
+        let u_omega_3 = e_v_2 + omega_1_excess;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
         let psi_t11 = 1.0 / psi_t10;
-        let psi_t12 = omega_1_excess_3 * psi_t11;
+        let psi_t12 = omega_1_excess * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_3: f32 = if psi_c2 {
             1.0
         } else {
             psi_t14
         };
-        let force_t20 = params.k * psi_3;
-        let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
-        let u_omega_3 = e_v_1 + omega_1_excess_3;
-        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let force_t16 = params.k * psi_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t16;
+        let force_t17 = 1.0 / u_d_omega_3;
+        let force_t18 = u_sigma_3 * force_t16;
+        let force_t19 = force_t18 * force_t17;
         let (sigma_3, force_dot_t89): (f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -2284,14 +2283,14 @@ pub mod bounded_thesis {
                 let knee_u_11 = -1.5 - lyapunov_z_3;
                 let knee_t50 = knee_u_11 * knee_u_11;
                 let knee_t51 = knee_u_11 * knee_t50;
+                let force_dot_t79 = -2.0 * knee_t51;
+                let force_dot_t80 = -3.0 * knee_t50;
+                let force_dot_t81 = force_dot_t80 + force_dot_t79;
                 let knee_t52 = 1.0 + knee_t51;
                 let knee_t53 = knee_t50 * knee_t50;
                 let knee_t54 = 0.5 * knee_t53;
                 let knee_11 = knee_t52 + knee_t54;
                 let sigma_t8 = -knee_11;
-                let force_dot_t79 = -3.0 * knee_t50;
-                let force_dot_t80 = -2.0 * knee_t51;
-                let force_dot_t81 = force_dot_t79 + force_dot_t80;
                 let force_dot_t82 = -force_dot_t81;
                 (sigma_t8, force_dot_t82)
             } else {
@@ -2302,13 +2301,13 @@ pub mod bounded_thesis {
                         let knee_u_12 = lyapunov_z_3 - 1.5;
                         let knee_t55 = knee_u_12 * knee_u_12;
                         let knee_t56 = knee_u_12 * knee_t55;
-                        let knee_t57 = 1.0 + knee_t56;
-                        let knee_t58 = knee_t55 * knee_t55;
-                        let knee_t59 = 0.5 * knee_t58;
-                        let knee_12 = knee_t57 + knee_t59;
-                        let force_dot_t83 = 3.0 * knee_t55;
-                        let force_dot_t84 = 2.0 * knee_t56;
-                        let force_dot_t85 = force_dot_t83 + force_dot_t84;
+                        let knee_t57 = knee_t55 * knee_t55;
+                        let knee_t58 = 0.5 * knee_t57;
+                        let knee_t59 = 1.0 + knee_t56;
+                        let knee_12 = knee_t59 + knee_t58;
+                        let force_dot_t83 = 2.0 * knee_t56;
+                        let force_dot_t84 = 3.0 * knee_t55;
+                        let force_dot_t85 = force_dot_t84 + force_dot_t83;
                         (knee_12, force_dot_t85)
                     } else {
                         (1.0, 0.0)
@@ -2319,300 +2318,301 @@ pub mod bounded_thesis {
             };
             (sigma_t11, force_dot_t88)
         };
-        let force_t23 = sigma_3 + force_t22;
-        let force_t24 = force_t23 + force_t19;
-        let force_1 = p_star[2][1] - force_t24;
-        let r_star_t1 = force_1 * force_1;
-        let r_star_t2 = r_star_t0 + r_star_t1;
-        let r_star_t3 = force_2 * force_2;
-        let r_star_t4 = r_star_t2 + r_star_t3;
-        let r_star_t5 = libm::sqrtf(r_star_t4);
-        let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
+        let force_t20 = sigma_3 + force_t19;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t17 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
         let thrust_t3 = state.rot[8] * force_2;
         let thrust = thrust_t2 + thrust_t3;
         let force_dot_t90 = state.rot[8] * thrust;
         let force_dot_t91 = force_dot_t90 - params.g;
         let force_dot_t92 = force_dot_t91 - p_star[2][2];
         let force_dot_t93 = u_d_omega_t16 * force_dot_t92;
-        let force_dot_t94 = force_dot_t92 + force_dot_t93;
-        let force_dot_t95 = force_t1 + force_dot_t94;
-        let force_dot_t96 = force_dot_t29 * force_dot_t95;
-        let force_dot_t97 = force_t3 * force_t1;
-        let force_dot_t107: f32 = if psi_c0 {
+        let force_dot_t103: f32 = if psi_c2 {
             0.0
         } else {
-            let force_dot_t98 = psi_t4 * psi_t4;
-            let force_dot_t99 = psi_t1 * force_dot_t93;
-            let force_dot_t100 = psi_t1 * psi_t1;
-            let force_dot_t101 = force_t1 + force_dot_t92;
-            let force_dot_t102 = force_dot_t100 * force_dot_t101;
-            let force_dot_t103 = omega_1_excess * force_dot_t102;
-            let force_dot_t104 = force_dot_t99 - force_dot_t103;
-            let force_dot_t105 = force_dot_t98 * force_dot_t104;
-            let force_dot_t106 = -force_dot_t105;
-            force_dot_t106
+            let force_dot_t94 = psi_t11 * psi_t11;
+            let force_dot_t95 = force_t21 + force_dot_t92;
+            let force_dot_t96 = force_dot_t94 * force_dot_t95;
+            let force_dot_t97 = omega_1_excess * force_dot_t96;
+            let force_dot_t98 = psi_t11 * force_dot_t93;
+            let force_dot_t99 = force_dot_t98 - force_dot_t97;
+            let force_dot_t100 = psi_t14 * psi_t14;
+            let force_dot_t101 = force_dot_t100 * force_dot_t99;
+            let force_dot_t102 = -force_dot_t101;
+            force_dot_t102
         };
-        let force_dot_t108 = params.k * force_dot_t107;
-        let force_dot_t109 = u_sigma * force_dot_t108;
-        let force_dot_t110 = force_dot_t97 + force_dot_t109;
-        let force_dot_t111 = force_t0 * force_dot_t110;
-        let force_dot_t112 = force_t0 * force_t0;
-        let force_dot_t113 = force_dot_t10 * force_dot_t92;
-        let force_dot_t114 = force_dot_t112 * force_dot_t113;
-        let force_dot_t115 = force_t4 * force_dot_t114;
-        let force_dot_t116 = force_dot_t111 - force_dot_t115;
-        let force_dot_t117 = force_dot_t96 + force_dot_t116;
-        let force_dot_t118 = force_t1 * force_dot_t114;
-        let force_dot_t119 = e_v_2 * force_dot_t18;
-        let force_dot_t120 = e_v_2 * force_dot_t119;
-        let force_dot_t121 = u_d_sigma * force_dot_t92;
-        let force_dot_t122 = force_dot_t120 + force_dot_t121;
-        let force_dot_t123 = force_t0 * force_dot_t122;
-        let force_dot_t124 = force_dot_t123 - force_dot_t118;
-        let force_dot_t125 = force_dot_t117 + force_dot_t124;
-        let force_dot_2 = p_star[3][2] - force_dot_t125;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t126 = state.rot[2] * thrust;
-        let force_dot_t127 = force_dot_t126 - p_star[2][0];
-        let force_dot_t128 = u_d_omega_t33 * force_dot_t127;
-        let force_dot_t129 = force_dot_t127 + force_dot_t128;
-        let force_dot_t130 = force_t10 + force_dot_t129;
-        let force_dot_t131 = force_dot_t59 * force_dot_t130;
-        let force_dot_t132 = force_t12 * force_t10;
-        let force_dot_t142: f32 = if psi_c1 {
+        let force_dot_t104 = state.rot[5] * thrust;
+        let force_dot_t105 = force_dot_t104 - p_star[2][1];
+        let force_dot_t106 = u_d_omega_t33 * force_dot_t105;
+        let force_dot_t116: f32 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t133 = psi_t9 * psi_t9;
-            let force_dot_t134 = psi_t6 * force_dot_t128;
-            let force_dot_t135 = psi_t6 * psi_t6;
-            let force_dot_t136 = force_t10 + force_dot_t127;
-            let force_dot_t137 = force_dot_t135 * force_dot_t136;
-            let force_dot_t138 = omega_1_excess_2 * force_dot_t137;
-            let force_dot_t139 = force_dot_t134 - force_dot_t138;
-            let force_dot_t140 = force_dot_t133 * force_dot_t139;
-            let force_dot_t141 = -force_dot_t140;
-            force_dot_t141
+            let force_dot_t107 = psi_t6 * psi_t6;
+            let force_dot_t108 = force_t13 + force_dot_t105;
+            let force_dot_t109 = force_dot_t107 * force_dot_t108;
+            let force_dot_t110 = omega_1_excess_2 * force_dot_t109;
+            let force_dot_t111 = psi_t6 * force_dot_t106;
+            let force_dot_t112 = force_dot_t111 - force_dot_t110;
+            let force_dot_t113 = psi_t9 * psi_t9;
+            let force_dot_t114 = force_dot_t113 * force_dot_t112;
+            let force_dot_t115 = -force_dot_t114;
+            force_dot_t115
         };
-        let force_dot_t143 = params.k * force_dot_t142;
-        let force_dot_t144 = u_sigma_2 * force_dot_t143;
-        let force_dot_t145 = force_dot_t132 + force_dot_t144;
-        let force_dot_t146 = force_t9 * force_dot_t145;
-        let force_dot_t147 = force_t9 * force_t9;
-        let force_dot_t148 = force_dot_t40 * force_dot_t127;
-        let force_dot_t149 = force_dot_t147 * force_dot_t148;
-        let force_dot_t150 = force_t13 * force_dot_t149;
-        let force_dot_t151 = force_dot_t146 - force_dot_t150;
-        let force_dot_t152 = force_dot_t131 + force_dot_t151;
-        let force_dot_t153 = force_t10 * force_dot_t149;
-        let force_dot_t154 = e_v_0 * force_dot_t48;
-        let force_dot_t155 = e_v_0 * force_dot_t154;
-        let force_dot_t156 = u_d_sigma_2 * force_dot_t127;
-        let force_dot_t157 = force_dot_t155 + force_dot_t156;
-        let force_dot_t158 = force_t9 * force_dot_t157;
-        let force_dot_t159 = force_dot_t158 - force_dot_t153;
-        let force_dot_t160 = force_dot_t152 + force_dot_t159;
-        let force_dot_0 = p_star[3][0] - force_dot_t160;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t161 = state.rot[5] * thrust;
-        let force_dot_t162 = force_dot_t161 - p_star[2][1];
-        let force_dot_t163 = u_d_omega_t50 * force_dot_t162;
-        let force_dot_t164 = force_dot_t162 + force_dot_t163;
-        let force_dot_t165 = force_t18 + force_dot_t164;
-        let force_dot_t166 = force_dot_t89 * force_dot_t165;
-        let force_dot_t167 = force_t20 * force_t18;
-        let force_dot_t177: f32 = if psi_c2 {
+        let force_dot_t117 = state.rot[2] * thrust;
+        let force_dot_t118 = force_dot_t117 - p_star[2][0];
+        let force_dot_t119 = u_d_omega_t50 * force_dot_t118;
+        let force_dot_t129: f32 = if psi_c0 {
             0.0
         } else {
-            let force_dot_t168 = psi_t14 * psi_t14;
-            let force_dot_t169 = psi_t11 * force_dot_t163;
-            let force_dot_t170 = psi_t11 * psi_t11;
-            let force_dot_t171 = force_t18 + force_dot_t162;
-            let force_dot_t172 = force_dot_t170 * force_dot_t171;
-            let force_dot_t173 = omega_1_excess_3 * force_dot_t172;
-            let force_dot_t174 = force_dot_t169 - force_dot_t173;
-            let force_dot_t175 = force_dot_t168 * force_dot_t174;
-            let force_dot_t176 = -force_dot_t175;
-            force_dot_t176
+            let force_dot_t120 = psi_t1 * psi_t1;
+            let force_dot_t121 = force_t5 + force_dot_t118;
+            let force_dot_t122 = force_dot_t120 * force_dot_t121;
+            let force_dot_t123 = omega_1_excess_3 * force_dot_t122;
+            let force_dot_t124 = psi_t1 * force_dot_t119;
+            let force_dot_t125 = force_dot_t124 - force_dot_t123;
+            let force_dot_t126 = psi_t4 * psi_t4;
+            let force_dot_t127 = force_dot_t126 * force_dot_t125;
+            let force_dot_t128 = -force_dot_t127;
+            force_dot_t128
         };
-        let force_dot_t178 = params.k * force_dot_t177;
-        let force_dot_t179 = u_sigma_3 * force_dot_t178;
-        let force_dot_t180 = force_dot_t167 + force_dot_t179;
-        let force_dot_t181 = force_t17 * force_dot_t180;
-        let force_dot_t182 = force_t17 * force_t17;
-        let force_dot_t183 = force_dot_t70 * force_dot_t162;
-        let force_dot_t184 = force_dot_t182 * force_dot_t183;
-        let force_dot_t185 = force_t21 * force_dot_t184;
-        let force_dot_t186 = force_dot_t181 - force_dot_t185;
-        let force_dot_t187 = force_dot_t166 + force_dot_t186;
-        let force_dot_t188 = force_t18 * force_dot_t184;
-        let force_dot_t189 = e_v_1 * force_dot_t78;
-        let force_dot_t190 = e_v_1 * force_dot_t189;
-        let force_dot_t191 = u_d_sigma_3 * force_dot_t162;
-        let force_dot_t192 = force_dot_t190 + force_dot_t191;
+        let force_dot_t130 = params.k * force_dot_t129;
+        let force_dot_t131 = u_sigma * force_dot_t130;
+        let force_dot_t132 = force_t0 * force_t5;
+        let force_dot_t133 = force_dot_t132 + force_dot_t131;
+        let force_dot_t134 = force_dot_t32 * force_dot_t118;
+        let force_dot_t135 = force_t1 * force_t1;
+        let force_dot_t136 = force_dot_t135 * force_dot_t134;
+        let force_dot_t137 = force_t1 * force_dot_t133;
+        let force_dot_t138 = force_t2 * force_dot_t136;
+        let force_dot_t139 = force_dot_t137 - force_dot_t138;
+        let force_dot_t140 = force_dot_t118 + force_dot_t119;
+        let force_dot_t141 = force_t5 + force_dot_t140;
+        let force_dot_t142 = force_dot_t51 * force_dot_t141;
+        let force_dot_t143 = force_dot_t142 + force_dot_t139;
+        let force_dot_t144 = force_t5 * force_dot_t136;
+        let force_dot_t145 = u_d_sigma * force_dot_t118;
+        let force_dot_t146 = e_v_0 * force_dot_t40;
+        let force_dot_t147 = e_v_0 * force_dot_t146;
+        let force_dot_t148 = force_dot_t147 + force_dot_t145;
+        let force_dot_t149 = force_t1 * force_dot_t148;
+        let force_dot_t150 = force_dot_t149 - force_dot_t144;
+        let force_dot_t151 = force_dot_t143 + force_dot_t150;
+        let force_dot_t152 = params.k * force_dot_t116;
+        let force_dot_t153 = u_sigma_2 * force_dot_t152;
+        let force_dot_t154 = force_t8 * force_t13;
+        let force_dot_t155 = force_dot_t154 + force_dot_t153;
+        let force_dot_t156 = force_dot_t21 * force_dot_t105;
+        let force_dot_t157 = force_t9 * force_t9;
+        let force_dot_t158 = force_dot_t157 * force_dot_t156;
+        let force_dot_t159 = force_t9 * force_dot_t155;
+        let force_dot_t160 = force_t10 * force_dot_t158;
+        let force_dot_t161 = force_dot_t159 - force_dot_t160;
+        let force_dot_t162 = force_dot_t105 + force_dot_t106;
+        let force_dot_t163 = force_t13 + force_dot_t162;
+        let force_dot_t164 = force_dot_t70 * force_dot_t163;
+        let force_dot_t165 = force_dot_t164 + force_dot_t161;
+        let force_dot_t166 = force_t13 * force_dot_t158;
+        let force_dot_t167 = u_d_sigma_2 * force_dot_t105;
+        let force_dot_t168 = e_v_1 * force_dot_t59;
+        let force_dot_t169 = e_v_1 * force_dot_t168;
+        let force_dot_t170 = force_dot_t169 + force_dot_t167;
+        let force_dot_t171 = force_t9 * force_dot_t170;
+        let force_dot_t172 = force_dot_t171 - force_dot_t166;
+        let force_dot_t173 = force_dot_t165 + force_dot_t172;
+        let force_dot_1 = p_star[3][1] - force_dot_t173;
+        let force_dot_0 = p_star[3][0] - force_dot_t151;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t174 = params.k * force_dot_t103;
+        let force_dot_t175 = u_sigma_3 * force_dot_t174;
+        let force_dot_t176 = force_t16 * force_t21;
+        let force_dot_t177 = force_dot_t176 + force_dot_t175;
+        let force_dot_t178 = force_dot_t10 * force_dot_t92;
+        let force_dot_t179 = force_t17 * force_t17;
+        let force_dot_t180 = force_dot_t179 * force_dot_t178;
+        let force_dot_t181 = force_t17 * force_dot_t177;
+        let force_dot_t182 = force_t18 * force_dot_t180;
+        let force_dot_t183 = force_dot_t181 - force_dot_t182;
+        let force_dot_t184 = force_dot_t92 + force_dot_t93;
+        let force_dot_t185 = force_t21 + force_dot_t184;
+        let force_dot_t186 = force_dot_t89 * force_dot_t185;
+        let force_dot_t187 = force_dot_t186 + force_dot_t183;
+        let force_dot_t188 = force_t21 * force_dot_t180;
+        let force_dot_t189 = u_d_sigma_3 * force_dot_t92;
+        let force_dot_t190 = e_v_2 * force_dot_t78;
+        let force_dot_t191 = e_v_2 * force_dot_t190;
+        let force_dot_t192 = force_dot_t191 + force_dot_t189;
         let force_dot_t193 = force_t17 * force_dot_t192;
         let force_dot_t194 = force_dot_t193 - force_dot_t188;
         let force_dot_t195 = force_dot_t187 + force_dot_t194;
-        let force_dot_1 = p_star[3][1] - force_dot_t195;
-        let r_star_dot_t3 = force_1 * force_dot_1;
+        let force_dot_2 = p_star[3][2] - force_dot_t195;
+        let r_star_dot_t3 = force_2 * force_dot_2;
         let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = force_2 * force_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrtf(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t23 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t24 = omega_t23 - omega_t22;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t40 = omega_t39 - omega_t38;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = params.k * sigma_int_2;
-        let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let lyapunov_t3 = params.k * sigma_int_3;
-        let lyapunov_t4 = lyapunov_z_3 * lyapunov_z_3;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t54 = state.rot[0] * omega_1;
+        let lyapunov_dot_t55 = state.rot[1] * omega_0;
+        let lyapunov_dot_t56 = lyapunov_dot_t54 - lyapunov_dot_t55;
+        let lyapunov_dot_t57 = r_star_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t58 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t59 = lyapunov_dot_t57 + lyapunov_dot_t58;
+        let lyapunov_dot_t60 = state.rot[3] * omega_1;
+        let lyapunov_dot_t61 = state.rot[4] * omega_0;
+        let lyapunov_dot_t62 = lyapunov_dot_t60 - lyapunov_dot_t61;
+        let lyapunov_dot_t63 = r_star_1 * lyapunov_dot_t62;
+        let lyapunov_dot_t64 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t65 = lyapunov_dot_t63 + lyapunov_dot_t64;
+        let lyapunov_dot_t66 = lyapunov_dot_t59 + lyapunov_dot_t65;
+        let lyapunov_dot_t67 = state.rot[6] * omega_1;
+        let lyapunov_dot_t68 = state.rot[7] * omega_0;
+        let lyapunov_dot_t69 = lyapunov_dot_t67 - lyapunov_dot_t68;
+        let lyapunov_dot_t70 = r_star_2 * lyapunov_dot_t69;
+        let lyapunov_dot_t71 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t72 = lyapunov_dot_t70 + lyapunov_dot_t71;
+        let lyapunov_dot_t73 = lyapunov_dot_t66 + lyapunov_dot_t72;
+        let lyapunov_dot_t74 = lyapunov_z * force_dot_t141;
+        let lyapunov_dot_t75 = e_v_0 * lyapunov_dot_t17;
+        let lyapunov_dot_t76 = params.k * lyapunov_dot_t75;
+        let lyapunov_dot_t77 = lyapunov_dot_t76 + lyapunov_dot_t74;
+        let lyapunov_dot_t78 = lyapunov_z_2 * force_dot_t163;
+        let lyapunov_dot_t79 = e_v_1 * lyapunov_dot_t35;
+        let lyapunov_dot_t80 = params.k * lyapunov_dot_t79;
+        let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t78;
+        let lyapunov_dot_t82 = lyapunov_dot_t77 + lyapunov_dot_t81;
+        let lyapunov_dot_t83 = lyapunov_z_3 * force_dot_t185;
+        let lyapunov_dot_t84 = e_v_2 * lyapunov_dot_t53;
+        let lyapunov_dot_t85 = params.k * lyapunov_dot_t84;
+        let lyapunov_dot_t86 = lyapunov_dot_t85 + lyapunov_dot_t83;
+        let lyapunov_dot_t87 = lyapunov_dot_t82 + lyapunov_dot_t86;
+        let lyapunov_dot_t88 = params.w * lyapunov_dot_t73;
+        let lyapunov_dot = lyapunov_dot_t87 - lyapunov_dot_t88;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = lyapunov_z * lyapunov_z;
+        let lyapunov_t6 = 0.5 * lyapunov_t5;
+        let lyapunov_t7 = params.k * sigma_int;
+        let lyapunov = lyapunov_t7 + lyapunov_t6;
+        let lyapunov_t8 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t9 = 0.5 * lyapunov_t8;
+        let lyapunov_t10 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t10 + lyapunov_t9;
         let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t6 = params.k * sigma_int;
-        let lyapunov_t7 = lyapunov_z * lyapunov_z;
-        let lyapunov_t8 = 0.5 * lyapunov_t7;
-        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t11 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t12 = 0.5 * lyapunov_t11;
+        let lyapunov_t13 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t13 + lyapunov_t12;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t9 = state.rot[2] * r_star_0;
-        let lyapunov_t10 = state.rot[5] * r_star_1;
-        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
-        let lyapunov_t12 = state.rot[8] * r_star_2;
-        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
-        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t14 = 1.0 - lyapunov_t4;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t54 = e_v_0 * lyapunov_dot_t35;
-        let lyapunov_dot_t55 = params.k * lyapunov_dot_t54;
-        let lyapunov_dot_t56 = lyapunov_z_2 * force_dot_t130;
-        let lyapunov_dot_t57 = lyapunov_dot_t55 + lyapunov_dot_t56;
-        let lyapunov_dot_t58 = e_v_1 * lyapunov_dot_t53;
-        let lyapunov_dot_t59 = params.k * lyapunov_dot_t58;
-        let lyapunov_dot_t60 = lyapunov_z_3 * force_dot_t165;
-        let lyapunov_dot_t61 = lyapunov_dot_t59 + lyapunov_dot_t60;
-        let lyapunov_dot_t62 = lyapunov_dot_t57 + lyapunov_dot_t61;
-        let lyapunov_dot_t63 = e_v_2 * lyapunov_dot_t17;
-        let lyapunov_dot_t64 = params.k * lyapunov_dot_t63;
-        let lyapunov_dot_t65 = lyapunov_z * force_dot_t95;
-        let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-        let lyapunov_dot_t67 = lyapunov_dot_t62 + lyapunov_dot_t66;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t68 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t69 = state.rot[1] * omega_0;
-        let lyapunov_dot_t70 = lyapunov_dot_t68 - lyapunov_dot_t69;
-        let lyapunov_dot_t71 = r_star_0 * lyapunov_dot_t70;
-        let lyapunov_dot_t72 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t73 = lyapunov_dot_t71 + lyapunov_dot_t72;
-        let lyapunov_dot_t74 = state.rot[3] * omega_1;
-        let lyapunov_dot_t75 = state.rot[4] * omega_0;
-        let lyapunov_dot_t76 = lyapunov_dot_t74 - lyapunov_dot_t75;
-        let lyapunov_dot_t77 = r_star_1 * lyapunov_dot_t76;
-        let lyapunov_dot_t78 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t79 = lyapunov_dot_t77 + lyapunov_dot_t78;
-        let lyapunov_dot_t80 = lyapunov_dot_t73 + lyapunov_dot_t79;
-        let lyapunov_dot_t81 = state.rot[6] * omega_1;
-        let lyapunov_dot_t82 = state.rot[7] * omega_0;
-        let lyapunov_dot_t83 = lyapunov_dot_t81 - lyapunov_dot_t82;
-        let lyapunov_dot_t84 = r_star_2 * lyapunov_dot_t83;
-        let lyapunov_dot_t85 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t86 = lyapunov_dot_t84 + lyapunov_dot_t85;
-        let lyapunov_dot_t87 = lyapunov_dot_t80 + lyapunov_dot_t86;
-        let lyapunov_dot_t88 = params.w * lyapunov_dot_t87;
-        let lyapunov_dot = lyapunov_dot_t67 - lyapunov_dot_t88;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -2640,12 +2640,6 @@ pub mod bounded_smooth {
         state: &State<f64>,
         p_star: &[[f64; 3]; 4],
     ) -> Outputs<f64> {
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let u_sigma_t0 = e_p_2 * e_p_2;
-        let u_sigma_t1 = 1.0 + u_sigma_t0;
-        let u_sigma_t2 = libm::sqrt(u_sigma_t1);
-        let u_sigma_t3 = 1.0 / u_sigma_t2;
-        let u_sigma = e_p_2 * u_sigma_t3;
         let e_v_2 = state.v[2] - p_star[1][2];
         let omega_1_excess_t0 = e_v_2 * e_v_2;
         let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
@@ -2670,10 +2664,10 @@ pub mod bounded_smooth {
             let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
                 let u_d_omega_t5 = switch_9 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
@@ -2683,10 +2677,10 @@ pub mod bounded_smooth {
                     let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -2709,59 +2703,20 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_2 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let sigma_t0 = lyapunov_z * lyapunov_z;
-        let sigma_t1 = 1.0 + sigma_t0;
-        let sigma_t2 = libm::sqrt(sigma_t1);
-        let sigma_t3 = 1.0 / sigma_t2;
-        let sigma = lyapunov_z * sigma_t3;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 {
-            1.0
-        } else {
-            psi_t4
-        };
-        let force_t0 = params.k * psi;
-        let force_t1 = u_sigma * force_t0;
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t2 = 1.0 / u_d_omega;
-        let force_t3 = force_t1 * force_t2;
-        let force_t4 = sigma + force_t3;
-        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
-        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
-        let u_d_sigma_t2 = e_p_2 * u_d_sigma_t1;
-        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
-        let force_t5 = u_d_sigma * e_v_2;
-        let force_t6 = force_t2 * force_t5;
-        let force_t7 = force_t4 + force_t6;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let u_sigma_t4 = e_p_0 * e_p_0;
-        let u_sigma_t5 = 1.0 + u_sigma_t4;
-        let u_sigma_t6 = libm::sqrt(u_sigma_t5);
-        let u_sigma_t7 = 1.0 / u_sigma_t6;
-        let u_sigma_2 = e_p_0 * u_sigma_t7;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_0 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
@@ -2769,26 +2724,26 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_0 < -1.0 {
-                let switch_1 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_1 * switch_1;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1 < -1.0 {
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_5 * switch_5;
+                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_1 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_2 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_2 * switch_2;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_6 * switch_6;
+                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_2 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
                         (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
@@ -2797,7 +2752,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
@@ -2811,59 +2766,20 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_0 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let sigma_t5 = 1.0 + sigma_t4;
-        let sigma_t6 = libm::sqrt(sigma_t5);
-        let sigma_t7 = 1.0 / sigma_t6;
-        let sigma_2 = lyapunov_z_2 * sigma_t7;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
-        let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
-        let psi_t8 = 1.0 + psi_t7;
-        let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 {
-            1.0
-        } else {
-            psi_t9
-        };
-        let force_t9 = params.k * psi_2;
-        let force_t10 = u_sigma_2 * force_t9;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t11 = 1.0 / u_d_omega_2;
-        let force_t12 = force_t10 * force_t11;
-        let force_t13 = sigma_2 + force_t12;
-        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
-        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
-        let u_d_sigma_t5 = e_p_0 * u_d_sigma_t4;
-        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
-        let force_t14 = u_d_sigma_2 * e_v_0;
-        let force_t15 = force_t11 * force_t14;
-        let force_t16 = force_t13 + force_t15;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let u_sigma_t8 = e_p_1 * e_p_1;
-        let u_sigma_t9 = 1.0 + u_sigma_t8;
-        let u_sigma_t10 = libm::sqrt(u_sigma_t9);
-        let u_sigma_t11 = 1.0 / u_sigma_t10;
-        let u_sigma_3 = e_p_1 * u_sigma_t11;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t46 = e_v_0 * e_v_0;
+        let omega_1_excess_t47 = e_v_0 * omega_1_excess_t46;
         let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let omega_1_excess_t49 = 28.0 * e_v_0;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_1 < -2.0 {
+        let force_dot_t22 = 24.0 * e_v_0;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
             let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
             let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t35 = 36.0 * e_v_0;
             let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
@@ -2871,26 +2787,26 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666666666666664 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_1 < -1.0 {
-                let switch_5 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_5 * switch_5;
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_0 < -1.0 {
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t55 = switch_1 * switch_1;
+                let u_d_omega_t39 = switch_1 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
                 let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_5 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_6 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_6 * switch_6;
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t58 = switch_2 * switch_2;
+                        let u_d_omega_t41 = switch_2 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
                         let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_6 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let force_dot_t26 = 0.5 * omega_1_excess_t58;
                         (omega_1_excess_t60, u_d_omega_t42, force_dot_t26)
                     } else {
@@ -2899,7 +2815,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
                         let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t43 = -36.0 * e_v_0;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
@@ -2913,383 +2829,467 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t68, u_d_omega_t49, force_dot_t31)
         };
-        let u_omega_3 = e_v_1 + omega_1_excess_3;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrt(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess_3 * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
+        let force_t0 = params.k * psi;
+        let u_omega = e_v_0 + omega_1_excess_3;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrt(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t50;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
+        let force_t4 = sigma + force_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrt(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
+        let force_t8 = params.k * psi_2;
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrt(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
+        let force_t9 = u_sigma_2 * force_t8;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t9 * force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
+        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
+        let u_d_sigma_t5 = e_p_1 * u_d_sigma_t4;
+        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t10 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let u_sigma_t8 = e_p_2 * e_p_2;
+        let u_sigma_t9 = 1.0 + u_sigma_t8;
+        let u_sigma_t10 = libm::sqrt(u_sigma_t9);
+        let u_sigma_t11 = 1.0 / u_sigma_t10;
+        let u_sigma_3 = e_p_2 * u_sigma_t11;
+        let psi_t10 = u_sigma_3 + e_v_2;
+        let psi_t11 = 1.0 / psi_t10;
+        let psi_t12 = omega_1_excess * psi_t11;
+        let psi_t13 = 1.0 + psi_t12;
+        let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
+        let psi_3: f64 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
+        let force_t16 = params.k * psi_3;
+        let u_omega_3 = e_v_2 + omega_1_excess;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let sigma_t8 = lyapunov_z_3 * lyapunov_z_3;
         let sigma_t9 = 1.0 + sigma_t8;
         let sigma_t10 = libm::sqrt(sigma_t9);
         let sigma_t11 = 1.0 / sigma_t10;
         let sigma_3 = lyapunov_z_3 * sigma_t11;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
-        let psi_t11 = 1.0 / psi_t10;
-        let psi_t12 = omega_1_excess_3 * psi_t11;
-        let psi_t13 = 1.0 + psi_t12;
-        let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f64 = if psi_c2 {
-            1.0
-        } else {
-            psi_t14
-        };
-        let force_t17 = params.k * psi_3;
-        let force_t18 = u_sigma_3 * force_t17;
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t19 = 1.0 / u_d_omega_3;
-        let force_t20 = force_t18 * force_t19;
-        let force_t21 = sigma_3 + force_t20;
+        let force_t17 = u_sigma_3 * force_t16;
+        let u_d_omega_3 = 1.0 + u_d_omega_t16;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t17 * force_t18;
+        let force_t20 = sigma_3 + force_t19;
         let u_d_sigma_t6 = u_sigma_t11 * u_sigma_t11;
         let u_d_sigma_t7 = u_sigma_3 * u_d_sigma_t6;
-        let u_d_sigma_t8 = e_p_1 * u_d_sigma_t7;
+        let u_d_sigma_t8 = e_p_2 * u_d_sigma_t7;
         let u_d_sigma_3 = u_sigma_t11 - u_d_sigma_t8;
-        let force_t22 = u_d_sigma_3 * e_v_1;
-        let force_t23 = force_t19 * force_t22;
-        let force_t24 = force_t21 + force_t23;
-        let force_1 = p_star[2][1] - force_t24;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t18 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
+        let thrust_t3 = state.rot[8] * force_2;
+        let thrust = thrust_t2 + thrust_t3;
+        let force_dot_t33 = e_p_2 * e_v_2;
+        let force_dot_t34 = u_sigma_t11 * force_dot_t33;
+        let force_dot_t35 = u_sigma_t11 * e_v_2;
+        let force_dot_t36 = u_d_sigma_t6 * force_dot_t34;
+        let force_dot_t37 = e_p_2 * force_dot_t36;
+        let force_dot_t38 = force_dot_t35 - force_dot_t37;
+        let force_dot_t39 = state.rot[8] * thrust;
+        let force_dot_t40 = force_dot_t39 - params.g;
+        let force_dot_t41 = force_dot_t40 - p_star[2][2];
+        let force_dot_t42 = u_d_omega_t16 * force_dot_t41;
+        let force_dot_t52: f64 = if psi_c2 {
+            0.0
+        } else {
+            let force_dot_t43 = psi_t11 * psi_t11;
+            let force_dot_t44 = force_dot_t38 + force_dot_t41;
+            let force_dot_t45 = force_dot_t43 * force_dot_t44;
+            let force_dot_t46 = omega_1_excess * force_dot_t45;
+            let force_dot_t47 = psi_t11 * force_dot_t42;
+            let force_dot_t48 = force_dot_t47 - force_dot_t46;
+            let force_dot_t49 = psi_t14 * psi_t14;
+            let force_dot_t50 = force_dot_t49 * force_dot_t48;
+            let force_dot_t51 = -force_dot_t50;
+            force_dot_t51
+        };
+        let force_dot_t53 = e_p_1 * e_v_1;
+        let force_dot_t54 = u_sigma_t7 * force_dot_t53;
+        let force_dot_t55 = u_sigma_t7 * e_v_1;
+        let force_dot_t56 = u_d_sigma_t3 * force_dot_t54;
+        let force_dot_t57 = e_p_1 * force_dot_t56;
+        let force_dot_t58 = force_dot_t55 - force_dot_t57;
+        let force_dot_t59 = state.rot[5] * thrust;
+        let force_dot_t60 = force_dot_t59 - p_star[2][1];
+        let force_dot_t61 = u_d_omega_t33 * force_dot_t60;
+        let force_dot_t71: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t62 = psi_t6 * psi_t6;
+            let force_dot_t63 = force_dot_t58 + force_dot_t60;
+            let force_dot_t64 = force_dot_t62 * force_dot_t63;
+            let force_dot_t65 = omega_1_excess_2 * force_dot_t64;
+            let force_dot_t66 = psi_t6 * force_dot_t61;
+            let force_dot_t67 = force_dot_t66 - force_dot_t65;
+            let force_dot_t68 = psi_t9 * psi_t9;
+            let force_dot_t69 = force_dot_t68 * force_dot_t67;
+            let force_dot_t70 = -force_dot_t69;
+            force_dot_t70
+        };
+        let force_dot_t72 = e_p_0 * e_v_0;
+        let force_dot_t73 = u_sigma_t3 * force_dot_t72;
+        let force_dot_t74 = u_sigma_t3 * e_v_0;
+        let force_dot_t75 = u_d_sigma_t0 * force_dot_t73;
+        let force_dot_t76 = e_p_0 * force_dot_t75;
+        let force_dot_t77 = force_dot_t74 - force_dot_t76;
+        let force_dot_t78 = state.rot[2] * thrust;
+        let force_dot_t79 = force_dot_t78 - p_star[2][0];
+        let force_dot_t80 = u_d_omega_t50 * force_dot_t79;
+        let force_dot_t90: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t81 = psi_t1 * psi_t1;
+            let force_dot_t82 = force_dot_t77 + force_dot_t79;
+            let force_dot_t83 = force_dot_t81 * force_dot_t82;
+            let force_dot_t84 = omega_1_excess_3 * force_dot_t83;
+            let force_dot_t85 = psi_t1 * force_dot_t80;
+            let force_dot_t86 = force_dot_t85 - force_dot_t84;
+            let force_dot_t87 = psi_t4 * psi_t4;
+            let force_dot_t88 = force_dot_t87 * force_dot_t86;
+            let force_dot_t89 = -force_dot_t88;
+            force_dot_t89
+        };
+        let force_dot_t91 = force_dot_t79 + force_dot_t80;
+        let force_dot_t92 = force_dot_t77 + force_dot_t91;
+        let force_dot_t93 = sigma_t3 * force_dot_t92;
+        let force_dot_t94 = lyapunov_z * force_dot_t92;
+        let force_dot_t95 = sigma_t3 * force_dot_t94;
+        let force_dot_t96 = sigma_t3 * sigma_t3;
+        let force_dot_t97 = force_dot_t96 * force_dot_t95;
+        let force_dot_t98 = lyapunov_z * force_dot_t97;
+        let force_dot_t99 = force_dot_t93 - force_dot_t98;
+        let force_dot_t100 = params.k * force_dot_t90;
+        let force_dot_t101 = u_sigma * force_dot_t100;
+        let force_dot_t102 = force_t0 * force_dot_t77;
+        let force_dot_t103 = force_dot_t102 + force_dot_t101;
+        let force_dot_t104 = force_dot_t32 * force_dot_t79;
+        let force_dot_t105 = force_t2 * force_t2;
+        let force_dot_t106 = force_dot_t105 * force_dot_t104;
+        let force_dot_t107 = force_t2 * force_dot_t103;
+        let force_dot_t108 = force_t1 * force_dot_t106;
+        let force_dot_t109 = force_dot_t107 - force_dot_t108;
+        let force_dot_t110 = force_dot_t99 + force_dot_t109;
+        let force_dot_t111 = force_t5 * force_dot_t106;
+        let force_dot_t112 = u_d_sigma * force_dot_t79;
+        let force_dot_t113 = u_d_sigma_t0 * force_dot_t77;
+        let force_dot_t114 = u_sigma_t3 * force_dot_t75;
+        let force_dot_t115 = u_sigma * force_dot_t114;
+        let force_dot_t116 = -2.0 * force_dot_t115;
+        let force_dot_t117 = force_dot_t113 + force_dot_t116;
+        let force_dot_t118 = e_p_0 * force_dot_t117;
+        let force_dot_t119 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t120 = force_dot_t119 + force_dot_t118;
+        let force_dot_t121 = force_dot_t75 + force_dot_t120;
+        let force_dot_t122 = e_v_0 * force_dot_t121;
+        let force_dot_t123 = force_dot_t112 - force_dot_t122;
+        let force_dot_t124 = force_t2 * force_dot_t123;
+        let force_dot_t125 = force_dot_t124 - force_dot_t111;
+        let force_dot_t126 = force_dot_t110 + force_dot_t125;
+        let force_dot_t127 = force_dot_t60 + force_dot_t61;
+        let force_dot_t128 = force_dot_t58 + force_dot_t127;
+        let force_dot_t129 = sigma_t7 * force_dot_t128;
+        let force_dot_t130 = lyapunov_z_2 * force_dot_t128;
+        let force_dot_t131 = sigma_t7 * force_dot_t130;
+        let force_dot_t132 = sigma_t7 * sigma_t7;
+        let force_dot_t133 = force_dot_t132 * force_dot_t131;
+        let force_dot_t134 = lyapunov_z_2 * force_dot_t133;
+        let force_dot_t135 = force_dot_t129 - force_dot_t134;
+        let force_dot_t136 = params.k * force_dot_t71;
+        let force_dot_t137 = u_sigma_2 * force_dot_t136;
+        let force_dot_t138 = force_t8 * force_dot_t58;
+        let force_dot_t139 = force_dot_t138 + force_dot_t137;
+        let force_dot_t140 = force_dot_t21 * force_dot_t60;
+        let force_dot_t141 = force_t10 * force_t10;
+        let force_dot_t142 = force_dot_t141 * force_dot_t140;
+        let force_dot_t143 = force_t10 * force_dot_t139;
+        let force_dot_t144 = force_t9 * force_dot_t142;
+        let force_dot_t145 = force_dot_t143 - force_dot_t144;
+        let force_dot_t146 = force_dot_t135 + force_dot_t145;
+        let force_dot_t147 = force_t13 * force_dot_t142;
+        let force_dot_t148 = u_d_sigma_2 * force_dot_t60;
+        let force_dot_t149 = u_d_sigma_t3 * force_dot_t58;
+        let force_dot_t150 = u_sigma_t7 * force_dot_t56;
+        let force_dot_t151 = u_sigma_2 * force_dot_t150;
+        let force_dot_t152 = -2.0 * force_dot_t151;
+        let force_dot_t153 = force_dot_t149 + force_dot_t152;
+        let force_dot_t154 = e_p_1 * force_dot_t153;
+        let force_dot_t155 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t156 = force_dot_t155 + force_dot_t154;
+        let force_dot_t157 = force_dot_t56 + force_dot_t156;
+        let force_dot_t158 = e_v_1 * force_dot_t157;
+        let force_dot_t159 = force_dot_t148 - force_dot_t158;
+        let force_dot_t160 = force_t10 * force_dot_t159;
+        let force_dot_t161 = force_dot_t160 - force_dot_t147;
+        let force_dot_t162 = force_dot_t146 + force_dot_t161;
+        let force_dot_1 = p_star[3][1] - force_dot_t162;
+        let force_dot_0 = p_star[3][0] - force_dot_t126;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t163 = force_dot_t41 + force_dot_t42;
+        let force_dot_t164 = force_dot_t38 + force_dot_t163;
+        let force_dot_t165 = sigma_t11 * force_dot_t164;
+        let force_dot_t166 = lyapunov_z_3 * force_dot_t164;
+        let force_dot_t167 = sigma_t11 * force_dot_t166;
+        let force_dot_t168 = sigma_t11 * sigma_t11;
+        let force_dot_t169 = force_dot_t168 * force_dot_t167;
+        let force_dot_t170 = lyapunov_z_3 * force_dot_t169;
+        let force_dot_t171 = force_dot_t165 - force_dot_t170;
+        let force_dot_t172 = params.k * force_dot_t52;
+        let force_dot_t173 = u_sigma_3 * force_dot_t172;
+        let force_dot_t174 = force_t16 * force_dot_t38;
+        let force_dot_t175 = force_dot_t174 + force_dot_t173;
+        let force_dot_t176 = force_dot_t10 * force_dot_t41;
+        let force_dot_t177 = force_t18 * force_t18;
+        let force_dot_t178 = force_dot_t177 * force_dot_t176;
+        let force_dot_t179 = force_t18 * force_dot_t175;
+        let force_dot_t180 = force_t17 * force_dot_t178;
+        let force_dot_t181 = force_dot_t179 - force_dot_t180;
+        let force_dot_t182 = force_dot_t171 + force_dot_t181;
+        let force_dot_t183 = force_t21 * force_dot_t178;
+        let force_dot_t184 = u_d_sigma_3 * force_dot_t41;
+        let force_dot_t185 = u_d_sigma_t6 * force_dot_t38;
+        let force_dot_t186 = u_sigma_t11 * force_dot_t36;
+        let force_dot_t187 = u_sigma_3 * force_dot_t186;
+        let force_dot_t188 = -2.0 * force_dot_t187;
+        let force_dot_t189 = force_dot_t185 + force_dot_t188;
+        let force_dot_t190 = e_p_2 * force_dot_t189;
+        let force_dot_t191 = u_d_sigma_t7 * e_v_2;
+        let force_dot_t192 = force_dot_t191 + force_dot_t190;
+        let force_dot_t193 = force_dot_t36 + force_dot_t192;
+        let force_dot_t194 = e_v_2 * force_dot_t193;
+        let force_dot_t195 = force_dot_t184 - force_dot_t194;
+        let force_dot_t196 = force_t18 * force_dot_t195;
+        let force_dot_t197 = force_dot_t196 - force_dot_t183;
+        let force_dot_t198 = force_dot_t182 + force_dot_t197;
+        let force_dot_2 = p_star[3][2] - force_dot_t198;
+        let r_star_dot_t3 = force_2 * force_dot_2;
+        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = force_2 * force_2;
         let r_star_t4 = r_star_t2 + r_star_t3;
         let r_star_t5 = libm::sqrt(r_star_t4);
         let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t33 = u_sigma_t3 * e_v_2;
-        let force_dot_t34 = e_p_2 * e_v_2;
-        let force_dot_t35 = u_sigma_t3 * force_dot_t34;
-        let force_dot_t36 = u_d_sigma_t0 * force_dot_t35;
-        let force_dot_t37 = e_p_2 * force_dot_t36;
-        let force_dot_t38 = force_dot_t33 - force_dot_t37;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
-        let thrust_t3 = state.rot[8] * force_2;
-        let thrust = thrust_t2 + thrust_t3;
-        let force_dot_t39 = state.rot[8] * thrust;
-        let force_dot_t40 = force_dot_t39 - params.g;
-        let force_dot_t41 = force_dot_t40 - p_star[2][2];
-        let force_dot_t42 = u_d_omega_t16 * force_dot_t41;
-        let force_dot_t43 = force_dot_t41 + force_dot_t42;
-        let force_dot_t44 = force_dot_t38 + force_dot_t43;
-        let force_dot_t45 = sigma_t3 * force_dot_t44;
-        let force_dot_t46 = sigma_t3 * sigma_t3;
-        let force_dot_t47 = lyapunov_z * force_dot_t44;
-        let force_dot_t48 = sigma_t3 * force_dot_t47;
-        let force_dot_t49 = force_dot_t46 * force_dot_t48;
-        let force_dot_t50 = lyapunov_z * force_dot_t49;
-        let force_dot_t51 = force_dot_t45 - force_dot_t50;
-        let force_dot_t52 = force_t0 * force_dot_t38;
-        let force_dot_t62: f64 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t53 = psi_t4 * psi_t4;
-            let force_dot_t54 = psi_t1 * force_dot_t42;
-            let force_dot_t55 = psi_t1 * psi_t1;
-            let force_dot_t56 = force_dot_t38 + force_dot_t41;
-            let force_dot_t57 = force_dot_t55 * force_dot_t56;
-            let force_dot_t58 = omega_1_excess * force_dot_t57;
-            let force_dot_t59 = force_dot_t54 - force_dot_t58;
-            let force_dot_t60 = force_dot_t53 * force_dot_t59;
-            let force_dot_t61 = -force_dot_t60;
-            force_dot_t61
-        };
-        let force_dot_t63 = params.k * force_dot_t62;
-        let force_dot_t64 = u_sigma * force_dot_t63;
-        let force_dot_t65 = force_dot_t52 + force_dot_t64;
-        let force_dot_t66 = force_t2 * force_dot_t65;
-        let force_dot_t67 = force_t2 * force_t2;
-        let force_dot_t68 = force_dot_t10 * force_dot_t41;
-        let force_dot_t69 = force_dot_t67 * force_dot_t68;
-        let force_dot_t70 = force_t1 * force_dot_t69;
-        let force_dot_t71 = force_dot_t66 - force_dot_t70;
-        let force_dot_t72 = force_dot_t51 + force_dot_t71;
-        let force_dot_t73 = force_t5 * force_dot_t69;
-        let force_dot_t74 = u_d_sigma_t1 * e_v_2;
-        let force_dot_t75 = u_d_sigma_t0 * force_dot_t38;
-        let force_dot_t76 = u_sigma_t3 * force_dot_t36;
-        let force_dot_t77 = u_sigma * force_dot_t76;
-        let force_dot_t78 = -2.0 * force_dot_t77;
-        let force_dot_t79 = force_dot_t75 + force_dot_t78;
-        let force_dot_t80 = e_p_2 * force_dot_t79;
-        let force_dot_t81 = force_dot_t74 + force_dot_t80;
-        let force_dot_t82 = force_dot_t36 + force_dot_t81;
-        let force_dot_t83 = e_v_2 * force_dot_t82;
-        let force_dot_t84 = u_d_sigma * force_dot_t41;
-        let force_dot_t85 = force_dot_t84 - force_dot_t83;
-        let force_dot_t86 = force_t2 * force_dot_t85;
-        let force_dot_t87 = force_dot_t86 - force_dot_t73;
-        let force_dot_t88 = force_dot_t72 + force_dot_t87;
-        let force_dot_2 = p_star[3][2] - force_dot_t88;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t89 = u_sigma_t7 * e_v_0;
-        let force_dot_t90 = e_p_0 * e_v_0;
-        let force_dot_t91 = u_sigma_t7 * force_dot_t90;
-        let force_dot_t92 = u_d_sigma_t3 * force_dot_t91;
-        let force_dot_t93 = e_p_0 * force_dot_t92;
-        let force_dot_t94 = force_dot_t89 - force_dot_t93;
-        let force_dot_t95 = state.rot[2] * thrust;
-        let force_dot_t96 = force_dot_t95 - p_star[2][0];
-        let force_dot_t97 = u_d_omega_t33 * force_dot_t96;
-        let force_dot_t98 = force_dot_t96 + force_dot_t97;
-        let force_dot_t99 = force_dot_t94 + force_dot_t98;
-        let force_dot_t100 = sigma_t7 * force_dot_t99;
-        let force_dot_t101 = sigma_t7 * sigma_t7;
-        let force_dot_t102 = lyapunov_z_2 * force_dot_t99;
-        let force_dot_t103 = sigma_t7 * force_dot_t102;
-        let force_dot_t104 = force_dot_t101 * force_dot_t103;
-        let force_dot_t105 = lyapunov_z_2 * force_dot_t104;
-        let force_dot_t106 = force_dot_t100 - force_dot_t105;
-        let force_dot_t107 = force_t9 * force_dot_t94;
-        let force_dot_t117: f64 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t108 = psi_t9 * psi_t9;
-            let force_dot_t109 = psi_t6 * force_dot_t97;
-            let force_dot_t110 = psi_t6 * psi_t6;
-            let force_dot_t111 = force_dot_t94 + force_dot_t96;
-            let force_dot_t112 = force_dot_t110 * force_dot_t111;
-            let force_dot_t113 = omega_1_excess_2 * force_dot_t112;
-            let force_dot_t114 = force_dot_t109 - force_dot_t113;
-            let force_dot_t115 = force_dot_t108 * force_dot_t114;
-            let force_dot_t116 = -force_dot_t115;
-            force_dot_t116
-        };
-        let force_dot_t118 = params.k * force_dot_t117;
-        let force_dot_t119 = u_sigma_2 * force_dot_t118;
-        let force_dot_t120 = force_dot_t107 + force_dot_t119;
-        let force_dot_t121 = force_t11 * force_dot_t120;
-        let force_dot_t122 = force_t11 * force_t11;
-        let force_dot_t123 = force_dot_t21 * force_dot_t96;
-        let force_dot_t124 = force_dot_t122 * force_dot_t123;
-        let force_dot_t125 = force_t10 * force_dot_t124;
-        let force_dot_t126 = force_dot_t121 - force_dot_t125;
-        let force_dot_t127 = force_dot_t106 + force_dot_t126;
-        let force_dot_t128 = force_t14 * force_dot_t124;
-        let force_dot_t129 = u_d_sigma_t4 * e_v_0;
-        let force_dot_t130 = u_d_sigma_t3 * force_dot_t94;
-        let force_dot_t131 = u_sigma_t7 * force_dot_t92;
-        let force_dot_t132 = u_sigma_2 * force_dot_t131;
-        let force_dot_t133 = -2.0 * force_dot_t132;
-        let force_dot_t134 = force_dot_t130 + force_dot_t133;
-        let force_dot_t135 = e_p_0 * force_dot_t134;
-        let force_dot_t136 = force_dot_t129 + force_dot_t135;
-        let force_dot_t137 = force_dot_t92 + force_dot_t136;
-        let force_dot_t138 = e_v_0 * force_dot_t137;
-        let force_dot_t139 = u_d_sigma_2 * force_dot_t96;
-        let force_dot_t140 = force_dot_t139 - force_dot_t138;
-        let force_dot_t141 = force_t11 * force_dot_t140;
-        let force_dot_t142 = force_dot_t141 - force_dot_t128;
-        let force_dot_t143 = force_dot_t127 + force_dot_t142;
-        let force_dot_0 = p_star[3][0] - force_dot_t143;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t144 = u_sigma_t11 * e_v_1;
-        let force_dot_t145 = e_p_1 * e_v_1;
-        let force_dot_t146 = u_sigma_t11 * force_dot_t145;
-        let force_dot_t147 = u_d_sigma_t6 * force_dot_t146;
-        let force_dot_t148 = e_p_1 * force_dot_t147;
-        let force_dot_t149 = force_dot_t144 - force_dot_t148;
-        let force_dot_t150 = state.rot[5] * thrust;
-        let force_dot_t151 = force_dot_t150 - p_star[2][1];
-        let force_dot_t152 = u_d_omega_t50 * force_dot_t151;
-        let force_dot_t153 = force_dot_t151 + force_dot_t152;
-        let force_dot_t154 = force_dot_t149 + force_dot_t153;
-        let force_dot_t155 = sigma_t11 * force_dot_t154;
-        let force_dot_t156 = sigma_t11 * sigma_t11;
-        let force_dot_t157 = lyapunov_z_3 * force_dot_t154;
-        let force_dot_t158 = sigma_t11 * force_dot_t157;
-        let force_dot_t159 = force_dot_t156 * force_dot_t158;
-        let force_dot_t160 = lyapunov_z_3 * force_dot_t159;
-        let force_dot_t161 = force_dot_t155 - force_dot_t160;
-        let force_dot_t162 = force_t17 * force_dot_t149;
-        let force_dot_t172: f64 = if psi_c2 {
-            0.0
-        } else {
-            let force_dot_t163 = psi_t14 * psi_t14;
-            let force_dot_t164 = psi_t11 * force_dot_t152;
-            let force_dot_t165 = psi_t11 * psi_t11;
-            let force_dot_t166 = force_dot_t149 + force_dot_t151;
-            let force_dot_t167 = force_dot_t165 * force_dot_t166;
-            let force_dot_t168 = omega_1_excess_3 * force_dot_t167;
-            let force_dot_t169 = force_dot_t164 - force_dot_t168;
-            let force_dot_t170 = force_dot_t163 * force_dot_t169;
-            let force_dot_t171 = -force_dot_t170;
-            force_dot_t171
-        };
-        let force_dot_t173 = params.k * force_dot_t172;
-        let force_dot_t174 = u_sigma_3 * force_dot_t173;
-        let force_dot_t175 = force_dot_t162 + force_dot_t174;
-        let force_dot_t176 = force_t19 * force_dot_t175;
-        let force_dot_t177 = force_t19 * force_t19;
-        let force_dot_t178 = force_dot_t32 * force_dot_t151;
-        let force_dot_t179 = force_dot_t177 * force_dot_t178;
-        let force_dot_t180 = force_t18 * force_dot_t179;
-        let force_dot_t181 = force_dot_t176 - force_dot_t180;
-        let force_dot_t182 = force_dot_t161 + force_dot_t181;
-        let force_dot_t183 = force_t22 * force_dot_t179;
-        let force_dot_t184 = u_d_sigma_t7 * e_v_1;
-        let force_dot_t185 = u_d_sigma_t6 * force_dot_t149;
-        let force_dot_t186 = u_sigma_t11 * force_dot_t147;
-        let force_dot_t187 = u_sigma_3 * force_dot_t186;
-        let force_dot_t188 = -2.0 * force_dot_t187;
-        let force_dot_t189 = force_dot_t185 + force_dot_t188;
-        let force_dot_t190 = e_p_1 * force_dot_t189;
-        let force_dot_t191 = force_dot_t184 + force_dot_t190;
-        let force_dot_t192 = force_dot_t147 + force_dot_t191;
-        let force_dot_t193 = e_v_1 * force_dot_t192;
-        let force_dot_t194 = u_d_sigma_3 * force_dot_t151;
-        let force_dot_t195 = force_dot_t194 - force_dot_t193;
-        let force_dot_t196 = force_t19 * force_dot_t195;
-        let force_dot_t197 = force_dot_t196 - force_dot_t183;
-        let force_dot_t198 = force_dot_t182 + force_dot_t197;
-        let force_dot_1 = p_star[3][1] - force_dot_t198;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
-        let omega_t11 = omega_t9 - omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t23 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t24 = omega_t22 - omega_t23;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t40 = omega_t38 - omega_t39;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let sigma_int = u_sigma_t6 - 1.0;
-        let lyapunov_t0 = params.k * sigma_int;
-        let lyapunov_t1 = 0.5 * sigma_t4;
-        let lyapunov = lyapunov_t0 + lyapunov_t1;
-        let sigma_int_2 = u_sigma_t10 - 1.0;
-        let lyapunov_t2 = params.k * sigma_int_2;
-        let lyapunov_t3 = 0.5 * sigma_t8;
-        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
-        let v_pv3_t0 = lyapunov + lyapunov_2;
-        let sigma_int_3 = u_sigma_t2 - 1.0;
-        let lyapunov_t4 = params.k * sigma_int_3;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t0 = state.rot[0] * omega_1;
+        let lyapunov_dot_t1 = state.rot[1] * omega_0;
+        let lyapunov_dot_t2 = lyapunov_dot_t0 - lyapunov_dot_t1;
+        let lyapunov_dot_t3 = r_star_0 * lyapunov_dot_t2;
+        let lyapunov_dot_t4 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+        let lyapunov_dot_t6 = state.rot[3] * omega_1;
+        let lyapunov_dot_t7 = state.rot[4] * omega_0;
+        let lyapunov_dot_t8 = lyapunov_dot_t6 - lyapunov_dot_t7;
+        let lyapunov_dot_t9 = r_star_1 * lyapunov_dot_t8;
+        let lyapunov_dot_t10 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+        let lyapunov_dot_t12 = lyapunov_dot_t5 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = state.rot[6] * omega_1;
+        let lyapunov_dot_t14 = state.rot[7] * omega_0;
+        let lyapunov_dot_t15 = lyapunov_dot_t13 - lyapunov_dot_t14;
+        let lyapunov_dot_t16 = r_star_2 * lyapunov_dot_t15;
+        let lyapunov_dot_t17 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t18 = lyapunov_dot_t16 + lyapunov_dot_t17;
+        let lyapunov_dot_t19 = lyapunov_dot_t12 + lyapunov_dot_t18;
+        let lyapunov_dot_t20 = params.k * force_dot_t73;
+        let lyapunov_dot_t21 = force_dot_t94 + lyapunov_dot_t20;
+        let lyapunov_dot_t22 = params.k * force_dot_t54;
+        let lyapunov_dot_t23 = force_dot_t130 + lyapunov_dot_t22;
+        let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
+        let lyapunov_dot_t25 = params.k * force_dot_t34;
+        let lyapunov_dot_t26 = force_dot_t166 + lyapunov_dot_t25;
+        let lyapunov_dot_t27 = lyapunov_dot_t24 + lyapunov_dot_t26;
+        let lyapunov_dot_t28 = params.w * lyapunov_dot_t19;
+        let lyapunov_dot = lyapunov_dot_t27 - lyapunov_dot_t28;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
         let lyapunov_t5 = 0.5 * sigma_t0;
-        let lyapunov_3 = lyapunov_t4 + lyapunov_t5;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t6 = params.k * sigma_int;
+        let lyapunov = lyapunov_t6 + lyapunov_t5;
+        let lyapunov_t7 = 0.5 * sigma_t4;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv3_t0 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 0.5 * sigma_t8;
+        let sigma_int_3 = u_sigma_t10 - 1.0;
+        let lyapunov_t10 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t10 + lyapunov_t9;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t6 = state.rot[2] * r_star_0;
-        let lyapunov_t7 = state.rot[5] * r_star_1;
-        let lyapunov_t8 = lyapunov_t6 + lyapunov_t7;
-        let lyapunov_t9 = state.rot[8] * r_star_2;
-        let lyapunov_t10 = lyapunov_t8 + lyapunov_t9;
-        let lyapunov_t11 = 1.0 - lyapunov_t10;
+        let lyapunov_t11 = 1.0 - lyapunov_t4;
         let lyapunov_t12 = params.w * lyapunov_t11;
         let lyapunov_4 = v_pv3 + lyapunov_t12;
-        let lyapunov_dot_t0 = params.k * force_dot_t91;
-        let lyapunov_dot_t1 = force_dot_t102 + lyapunov_dot_t0;
-        let lyapunov_dot_t2 = params.k * force_dot_t146;
-        let lyapunov_dot_t3 = force_dot_t157 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = params.k * force_dot_t35;
-        let lyapunov_dot_t6 = force_dot_t47 + lyapunov_dot_t5;
-        let lyapunov_dot_t7 = lyapunov_dot_t4 + lyapunov_dot_t6;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t8 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t9 = state.rot[1] * omega_0;
-        let lyapunov_dot_t10 = lyapunov_dot_t8 - lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_star_0 * lyapunov_dot_t10;
-        let lyapunov_dot_t12 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t13 = lyapunov_dot_t11 + lyapunov_dot_t12;
-        let lyapunov_dot_t14 = state.rot[3] * omega_1;
-        let lyapunov_dot_t15 = state.rot[4] * omega_0;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 - lyapunov_dot_t15;
-        let lyapunov_dot_t17 = r_star_1 * lyapunov_dot_t16;
-        let lyapunov_dot_t18 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t19 = lyapunov_dot_t17 + lyapunov_dot_t18;
-        let lyapunov_dot_t20 = lyapunov_dot_t13 + lyapunov_dot_t19;
-        let lyapunov_dot_t21 = state.rot[6] * omega_1;
-        let lyapunov_dot_t22 = state.rot[7] * omega_0;
-        let lyapunov_dot_t23 = lyapunov_dot_t21 - lyapunov_dot_t22;
-        let lyapunov_dot_t24 = r_star_2 * lyapunov_dot_t23;
-        let lyapunov_dot_t25 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t26 = lyapunov_dot_t24 + lyapunov_dot_t25;
-        let lyapunov_dot_t27 = lyapunov_dot_t20 + lyapunov_dot_t26;
-        let lyapunov_dot_t28 = params.w * lyapunov_dot_t27;
-        let lyapunov_dot = lyapunov_dot_t7 - lyapunov_dot_t28;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -3310,12 +3310,6 @@ pub mod bounded_smooth {
         state: &State<f32>,
         p_star: &[[f32; 3]; 4],
     ) -> Outputs<f32> {
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let u_sigma_t0 = e_p_2 * e_p_2;
-        let u_sigma_t1 = 1.0 + u_sigma_t0;
-        let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
-        let u_sigma_t3 = 1.0 / u_sigma_t2;
-        let u_sigma = e_p_2 * u_sigma_t3;
         let e_v_2 = state.v[2] - p_star[1][2];
         let omega_1_excess_t0 = e_v_2 * e_v_2;
         let omega_1_excess_t1 = e_v_2 * omega_1_excess_t0;
@@ -3340,10 +3334,10 @@ pub mod bounded_smooth {
             let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_9 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_9 * switch_9;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
                 let u_d_omega_t5 = switch_9 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
@@ -3353,10 +3347,10 @@ pub mod bounded_smooth {
                     let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_10 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_10 * switch_10;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_10 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -3379,59 +3373,20 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_omega = e_v_2 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let sigma_t0 = lyapunov_z * lyapunov_z;
-        let sigma_t1 = 1.0 + sigma_t0;
-        let sigma_t2 = libm::sqrtf(sigma_t1);
-        let sigma_t3 = 1.0 / sigma_t2;
-        let sigma = lyapunov_z * sigma_t3;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 {
-            1.0
-        } else {
-            psi_t4
-        };
-        let force_t0 = params.k * psi;
-        let force_t1 = u_sigma * force_t0;
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t2 = 1.0 / u_d_omega;
-        let force_t3 = force_t1 * force_t2;
-        let force_t4 = sigma + force_t3;
-        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
-        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
-        let u_d_sigma_t2 = e_p_2 * u_d_sigma_t1;
-        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
-        let force_t5 = u_d_sigma * e_v_2;
-        let force_t6 = force_t2 * force_t5;
-        let force_t7 = force_t4 + force_t6;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let u_sigma_t4 = e_p_0 * e_p_0;
-        let u_sigma_t5 = 1.0 + u_sigma_t4;
-        let u_sigma_t6 = libm::sqrtf(u_sigma_t5);
-        let u_sigma_t7 = 1.0 / u_sigma_t6;
-        let u_sigma_2 = e_p_0 * u_sigma_t7;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t11 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_0 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
@@ -3439,26 +3394,26 @@ pub mod bounded_smooth {
             let force_dot_t13 = 0.041666668 * force_dot_t12;
             (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_0 < -1.0 {
-                let switch_1 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_1 * switch_1;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1 < -1.0 {
+                let switch_5 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_5 * switch_5;
+                let u_d_omega_t22 = switch_5 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_1 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let force_dot_t14 = -0.5 * omega_1_excess_t32;
                 (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_2 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_2 * switch_2;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_6 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_6 * switch_6;
+                        let u_d_omega_t24 = switch_6 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_2 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let force_dot_t15 = 0.5 * omega_1_excess_t35;
                         (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
@@ -3467,7 +3422,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
@@ -3481,59 +3436,20 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_omega_2 = e_v_0 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
-        let sigma_t5 = 1.0 + sigma_t4;
-        let sigma_t6 = libm::sqrtf(sigma_t5);
-        let sigma_t7 = 1.0 / sigma_t6;
-        let sigma_2 = lyapunov_z_2 * sigma_t7;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
-        let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
-        let psi_t8 = 1.0 + psi_t7;
-        let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 {
-            1.0
-        } else {
-            psi_t9
-        };
-        let force_t9 = params.k * psi_2;
-        let force_t10 = u_sigma_2 * force_t9;
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t11 = 1.0 / u_d_omega_2;
-        let force_t12 = force_t10 * force_t11;
-        let force_t13 = sigma_2 + force_t12;
-        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
-        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
-        let u_d_sigma_t5 = e_p_0 * u_d_sigma_t4;
-        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
-        let force_t14 = u_d_sigma_2 * e_v_0;
-        let force_t15 = force_t11 * force_t14;
-        let force_t16 = force_t13 + force_t15;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let u_sigma_t8 = e_p_1 * e_p_1;
-        let u_sigma_t9 = 1.0 + u_sigma_t8;
-        let u_sigma_t10 = libm::sqrtf(u_sigma_t9);
-        let u_sigma_t11 = 1.0 / u_sigma_t10;
-        let u_sigma_3 = e_p_1 * u_sigma_t11;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t46 = e_v_0 * e_v_0;
+        let omega_1_excess_t47 = e_v_0 * omega_1_excess_t46;
         let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let omega_1_excess_t49 = 28.0 * e_v_0;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t22 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_1 < -2.0 {
+        let force_dot_t22 = 24.0 * e_v_0;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
             let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
             let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t35 = 36.0 * e_v_0;
             let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
@@ -3541,26 +3457,26 @@ pub mod bounded_smooth {
             let force_dot_t24 = 0.041666668 * force_dot_t23;
             (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_1 < -1.0 {
-                let switch_5 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_5 * switch_5;
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_0 < -1.0 {
+                let switch_1 = 1.0 + e_v_0;
+                let omega_1_excess_t55 = switch_1 * switch_1;
+                let u_d_omega_t39 = switch_1 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
                 let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_5 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
                 let force_dot_t25 = -0.5 * omega_1_excess_t55;
                 (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_6 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_6 * switch_6;
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_2 = e_v_0 - 1.0;
+                        let omega_1_excess_t58 = switch_2 * switch_2;
+                        let u_d_omega_t41 = switch_2 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
                         let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_6 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
                         let force_dot_t26 = 0.5 * omega_1_excess_t58;
                         (omega_1_excess_t60, u_d_omega_t42, force_dot_t26)
                     } else {
@@ -3569,7 +3485,7 @@ pub mod bounded_smooth {
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
                         let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t43 = -36.0 * e_v_0;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
@@ -3583,383 +3499,467 @@ pub mod bounded_smooth {
             };
             (omega_1_excess_t68, u_d_omega_t49, force_dot_t31)
         };
-        let u_omega_3 = e_v_1 + omega_1_excess_3;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let u_sigma_t0 = e_p_0 * e_p_0;
+        let u_sigma_t1 = 1.0 + u_sigma_t0;
+        let u_sigma_t2 = libm::sqrtf(u_sigma_t1);
+        let u_sigma_t3 = 1.0 / u_sigma_t2;
+        let u_sigma = e_p_0 * u_sigma_t3;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess_3 * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
+        let force_t0 = params.k * psi;
+        let u_omega = e_v_0 + omega_1_excess_3;
+        let lyapunov_z = u_sigma + u_omega;
+        let sigma_t0 = lyapunov_z * lyapunov_z;
+        let sigma_t1 = 1.0 + sigma_t0;
+        let sigma_t2 = libm::sqrtf(sigma_t1);
+        let sigma_t3 = 1.0 / sigma_t2;
+        let sigma = lyapunov_z * sigma_t3;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t50;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
+        let force_t4 = sigma + force_t3;
+        let u_d_sigma_t0 = u_sigma_t3 * u_sigma_t3;
+        let u_d_sigma_t1 = u_sigma * u_d_sigma_t0;
+        let u_d_sigma_t2 = e_p_0 * u_d_sigma_t1;
+        let u_d_sigma = u_sigma_t3 - u_d_sigma_t2;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let u_sigma_t4 = e_p_1 * e_p_1;
+        let u_sigma_t5 = 1.0 + u_sigma_t4;
+        let u_sigma_t6 = libm::sqrtf(u_sigma_t5);
+        let u_sigma_t7 = 1.0 / u_sigma_t6;
+        let u_sigma_2 = e_p_1 * u_sigma_t7;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
+        let force_t8 = params.k * psi_2;
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let sigma_t4 = lyapunov_z_2 * lyapunov_z_2;
+        let sigma_t5 = 1.0 + sigma_t4;
+        let sigma_t6 = libm::sqrtf(sigma_t5);
+        let sigma_t7 = 1.0 / sigma_t6;
+        let sigma_2 = lyapunov_z_2 * sigma_t7;
+        let force_t9 = u_sigma_2 * force_t8;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t9 * force_t10;
+        let force_t12 = sigma_2 + force_t11;
+        let u_d_sigma_t3 = u_sigma_t7 * u_sigma_t7;
+        let u_d_sigma_t4 = u_sigma_2 * u_d_sigma_t3;
+        let u_d_sigma_t5 = e_p_1 * u_d_sigma_t4;
+        let u_d_sigma_2 = u_sigma_t7 - u_d_sigma_t5;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t10 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let u_sigma_t8 = e_p_2 * e_p_2;
+        let u_sigma_t9 = 1.0 + u_sigma_t8;
+        let u_sigma_t10 = libm::sqrtf(u_sigma_t9);
+        let u_sigma_t11 = 1.0 / u_sigma_t10;
+        let u_sigma_3 = e_p_2 * u_sigma_t11;
+        let psi_t10 = u_sigma_3 + e_v_2;
+        let psi_t11 = 1.0 / psi_t10;
+        let psi_t12 = omega_1_excess * psi_t11;
+        let psi_t13 = 1.0 + psi_t12;
+        let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
+        let psi_3: f32 = if psi_c2 {
+            1.0
+        } else {
+            psi_t14
+        };
+        let force_t16 = params.k * psi_3;
+        let u_omega_3 = e_v_2 + omega_1_excess;
         let lyapunov_z_3 = u_sigma_3 + u_omega_3;
         let sigma_t8 = lyapunov_z_3 * lyapunov_z_3;
         let sigma_t9 = 1.0 + sigma_t8;
         let sigma_t10 = libm::sqrtf(sigma_t9);
         let sigma_t11 = 1.0 / sigma_t10;
         let sigma_3 = lyapunov_z_3 * sigma_t11;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
-        let psi_t11 = 1.0 / psi_t10;
-        let psi_t12 = omega_1_excess_3 * psi_t11;
-        let psi_t13 = 1.0 + psi_t12;
-        let psi_t14 = 1.0 / psi_t13;
-        let psi_3: f32 = if psi_c2 {
-            1.0
-        } else {
-            psi_t14
-        };
-        let force_t17 = params.k * psi_3;
-        let force_t18 = u_sigma_3 * force_t17;
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t19 = 1.0 / u_d_omega_3;
-        let force_t20 = force_t18 * force_t19;
-        let force_t21 = sigma_3 + force_t20;
+        let force_t17 = u_sigma_3 * force_t16;
+        let u_d_omega_3 = 1.0 + u_d_omega_t16;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t17 * force_t18;
+        let force_t20 = sigma_3 + force_t19;
         let u_d_sigma_t6 = u_sigma_t11 * u_sigma_t11;
         let u_d_sigma_t7 = u_sigma_3 * u_d_sigma_t6;
-        let u_d_sigma_t8 = e_p_1 * u_d_sigma_t7;
+        let u_d_sigma_t8 = e_p_2 * u_d_sigma_t7;
         let u_d_sigma_3 = u_sigma_t11 - u_d_sigma_t8;
-        let force_t22 = u_d_sigma_3 * e_v_1;
-        let force_t23 = force_t19 * force_t22;
-        let force_t24 = force_t21 + force_t23;
-        let force_1 = p_star[2][1] - force_t24;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t18 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
+        let thrust_t3 = state.rot[8] * force_2;
+        let thrust = thrust_t2 + thrust_t3;
+        let force_dot_t33 = e_p_2 * e_v_2;
+        let force_dot_t34 = u_sigma_t11 * force_dot_t33;
+        let force_dot_t35 = u_sigma_t11 * e_v_2;
+        let force_dot_t36 = u_d_sigma_t6 * force_dot_t34;
+        let force_dot_t37 = e_p_2 * force_dot_t36;
+        let force_dot_t38 = force_dot_t35 - force_dot_t37;
+        let force_dot_t39 = state.rot[8] * thrust;
+        let force_dot_t40 = force_dot_t39 - params.g;
+        let force_dot_t41 = force_dot_t40 - p_star[2][2];
+        let force_dot_t42 = u_d_omega_t16 * force_dot_t41;
+        let force_dot_t52: f32 = if psi_c2 {
+            0.0
+        } else {
+            let force_dot_t43 = psi_t11 * psi_t11;
+            let force_dot_t44 = force_dot_t38 + force_dot_t41;
+            let force_dot_t45 = force_dot_t43 * force_dot_t44;
+            let force_dot_t46 = omega_1_excess * force_dot_t45;
+            let force_dot_t47 = psi_t11 * force_dot_t42;
+            let force_dot_t48 = force_dot_t47 - force_dot_t46;
+            let force_dot_t49 = psi_t14 * psi_t14;
+            let force_dot_t50 = force_dot_t49 * force_dot_t48;
+            let force_dot_t51 = -force_dot_t50;
+            force_dot_t51
+        };
+        let force_dot_t53 = e_p_1 * e_v_1;
+        let force_dot_t54 = u_sigma_t7 * force_dot_t53;
+        let force_dot_t55 = u_sigma_t7 * e_v_1;
+        let force_dot_t56 = u_d_sigma_t3 * force_dot_t54;
+        let force_dot_t57 = e_p_1 * force_dot_t56;
+        let force_dot_t58 = force_dot_t55 - force_dot_t57;
+        let force_dot_t59 = state.rot[5] * thrust;
+        let force_dot_t60 = force_dot_t59 - p_star[2][1];
+        let force_dot_t61 = u_d_omega_t33 * force_dot_t60;
+        let force_dot_t71: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t62 = psi_t6 * psi_t6;
+            let force_dot_t63 = force_dot_t58 + force_dot_t60;
+            let force_dot_t64 = force_dot_t62 * force_dot_t63;
+            let force_dot_t65 = omega_1_excess_2 * force_dot_t64;
+            let force_dot_t66 = psi_t6 * force_dot_t61;
+            let force_dot_t67 = force_dot_t66 - force_dot_t65;
+            let force_dot_t68 = psi_t9 * psi_t9;
+            let force_dot_t69 = force_dot_t68 * force_dot_t67;
+            let force_dot_t70 = -force_dot_t69;
+            force_dot_t70
+        };
+        let force_dot_t72 = e_p_0 * e_v_0;
+        let force_dot_t73 = u_sigma_t3 * force_dot_t72;
+        let force_dot_t74 = u_sigma_t3 * e_v_0;
+        let force_dot_t75 = u_d_sigma_t0 * force_dot_t73;
+        let force_dot_t76 = e_p_0 * force_dot_t75;
+        let force_dot_t77 = force_dot_t74 - force_dot_t76;
+        let force_dot_t78 = state.rot[2] * thrust;
+        let force_dot_t79 = force_dot_t78 - p_star[2][0];
+        let force_dot_t80 = u_d_omega_t50 * force_dot_t79;
+        let force_dot_t90: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t81 = psi_t1 * psi_t1;
+            let force_dot_t82 = force_dot_t77 + force_dot_t79;
+            let force_dot_t83 = force_dot_t81 * force_dot_t82;
+            let force_dot_t84 = omega_1_excess_3 * force_dot_t83;
+            let force_dot_t85 = psi_t1 * force_dot_t80;
+            let force_dot_t86 = force_dot_t85 - force_dot_t84;
+            let force_dot_t87 = psi_t4 * psi_t4;
+            let force_dot_t88 = force_dot_t87 * force_dot_t86;
+            let force_dot_t89 = -force_dot_t88;
+            force_dot_t89
+        };
+        let force_dot_t91 = force_dot_t79 + force_dot_t80;
+        let force_dot_t92 = force_dot_t77 + force_dot_t91;
+        let force_dot_t93 = sigma_t3 * force_dot_t92;
+        let force_dot_t94 = lyapunov_z * force_dot_t92;
+        let force_dot_t95 = sigma_t3 * force_dot_t94;
+        let force_dot_t96 = sigma_t3 * sigma_t3;
+        let force_dot_t97 = force_dot_t96 * force_dot_t95;
+        let force_dot_t98 = lyapunov_z * force_dot_t97;
+        let force_dot_t99 = force_dot_t93 - force_dot_t98;
+        let force_dot_t100 = params.k * force_dot_t90;
+        let force_dot_t101 = u_sigma * force_dot_t100;
+        let force_dot_t102 = force_t0 * force_dot_t77;
+        let force_dot_t103 = force_dot_t102 + force_dot_t101;
+        let force_dot_t104 = force_dot_t32 * force_dot_t79;
+        let force_dot_t105 = force_t2 * force_t2;
+        let force_dot_t106 = force_dot_t105 * force_dot_t104;
+        let force_dot_t107 = force_t2 * force_dot_t103;
+        let force_dot_t108 = force_t1 * force_dot_t106;
+        let force_dot_t109 = force_dot_t107 - force_dot_t108;
+        let force_dot_t110 = force_dot_t99 + force_dot_t109;
+        let force_dot_t111 = force_t5 * force_dot_t106;
+        let force_dot_t112 = u_d_sigma * force_dot_t79;
+        let force_dot_t113 = u_d_sigma_t0 * force_dot_t77;
+        let force_dot_t114 = u_sigma_t3 * force_dot_t75;
+        let force_dot_t115 = u_sigma * force_dot_t114;
+        let force_dot_t116 = -2.0 * force_dot_t115;
+        let force_dot_t117 = force_dot_t113 + force_dot_t116;
+        let force_dot_t118 = e_p_0 * force_dot_t117;
+        let force_dot_t119 = u_d_sigma_t1 * e_v_0;
+        let force_dot_t120 = force_dot_t119 + force_dot_t118;
+        let force_dot_t121 = force_dot_t75 + force_dot_t120;
+        let force_dot_t122 = e_v_0 * force_dot_t121;
+        let force_dot_t123 = force_dot_t112 - force_dot_t122;
+        let force_dot_t124 = force_t2 * force_dot_t123;
+        let force_dot_t125 = force_dot_t124 - force_dot_t111;
+        let force_dot_t126 = force_dot_t110 + force_dot_t125;
+        let force_dot_t127 = force_dot_t60 + force_dot_t61;
+        let force_dot_t128 = force_dot_t58 + force_dot_t127;
+        let force_dot_t129 = sigma_t7 * force_dot_t128;
+        let force_dot_t130 = lyapunov_z_2 * force_dot_t128;
+        let force_dot_t131 = sigma_t7 * force_dot_t130;
+        let force_dot_t132 = sigma_t7 * sigma_t7;
+        let force_dot_t133 = force_dot_t132 * force_dot_t131;
+        let force_dot_t134 = lyapunov_z_2 * force_dot_t133;
+        let force_dot_t135 = force_dot_t129 - force_dot_t134;
+        let force_dot_t136 = params.k * force_dot_t71;
+        let force_dot_t137 = u_sigma_2 * force_dot_t136;
+        let force_dot_t138 = force_t8 * force_dot_t58;
+        let force_dot_t139 = force_dot_t138 + force_dot_t137;
+        let force_dot_t140 = force_dot_t21 * force_dot_t60;
+        let force_dot_t141 = force_t10 * force_t10;
+        let force_dot_t142 = force_dot_t141 * force_dot_t140;
+        let force_dot_t143 = force_t10 * force_dot_t139;
+        let force_dot_t144 = force_t9 * force_dot_t142;
+        let force_dot_t145 = force_dot_t143 - force_dot_t144;
+        let force_dot_t146 = force_dot_t135 + force_dot_t145;
+        let force_dot_t147 = force_t13 * force_dot_t142;
+        let force_dot_t148 = u_d_sigma_2 * force_dot_t60;
+        let force_dot_t149 = u_d_sigma_t3 * force_dot_t58;
+        let force_dot_t150 = u_sigma_t7 * force_dot_t56;
+        let force_dot_t151 = u_sigma_2 * force_dot_t150;
+        let force_dot_t152 = -2.0 * force_dot_t151;
+        let force_dot_t153 = force_dot_t149 + force_dot_t152;
+        let force_dot_t154 = e_p_1 * force_dot_t153;
+        let force_dot_t155 = u_d_sigma_t4 * e_v_1;
+        let force_dot_t156 = force_dot_t155 + force_dot_t154;
+        let force_dot_t157 = force_dot_t56 + force_dot_t156;
+        let force_dot_t158 = e_v_1 * force_dot_t157;
+        let force_dot_t159 = force_dot_t148 - force_dot_t158;
+        let force_dot_t160 = force_t10 * force_dot_t159;
+        let force_dot_t161 = force_dot_t160 - force_dot_t147;
+        let force_dot_t162 = force_dot_t146 + force_dot_t161;
+        let force_dot_1 = p_star[3][1] - force_dot_t162;
+        let force_dot_0 = p_star[3][0] - force_dot_t126;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t163 = force_dot_t41 + force_dot_t42;
+        let force_dot_t164 = force_dot_t38 + force_dot_t163;
+        let force_dot_t165 = sigma_t11 * force_dot_t164;
+        let force_dot_t166 = lyapunov_z_3 * force_dot_t164;
+        let force_dot_t167 = sigma_t11 * force_dot_t166;
+        let force_dot_t168 = sigma_t11 * sigma_t11;
+        let force_dot_t169 = force_dot_t168 * force_dot_t167;
+        let force_dot_t170 = lyapunov_z_3 * force_dot_t169;
+        let force_dot_t171 = force_dot_t165 - force_dot_t170;
+        let force_dot_t172 = params.k * force_dot_t52;
+        let force_dot_t173 = u_sigma_3 * force_dot_t172;
+        let force_dot_t174 = force_t16 * force_dot_t38;
+        let force_dot_t175 = force_dot_t174 + force_dot_t173;
+        let force_dot_t176 = force_dot_t10 * force_dot_t41;
+        let force_dot_t177 = force_t18 * force_t18;
+        let force_dot_t178 = force_dot_t177 * force_dot_t176;
+        let force_dot_t179 = force_t18 * force_dot_t175;
+        let force_dot_t180 = force_t17 * force_dot_t178;
+        let force_dot_t181 = force_dot_t179 - force_dot_t180;
+        let force_dot_t182 = force_dot_t171 + force_dot_t181;
+        let force_dot_t183 = force_t21 * force_dot_t178;
+        let force_dot_t184 = u_d_sigma_3 * force_dot_t41;
+        let force_dot_t185 = u_d_sigma_t6 * force_dot_t38;
+        let force_dot_t186 = u_sigma_t11 * force_dot_t36;
+        let force_dot_t187 = u_sigma_3 * force_dot_t186;
+        let force_dot_t188 = -2.0 * force_dot_t187;
+        let force_dot_t189 = force_dot_t185 + force_dot_t188;
+        let force_dot_t190 = e_p_2 * force_dot_t189;
+        let force_dot_t191 = u_d_sigma_t7 * e_v_2;
+        let force_dot_t192 = force_dot_t191 + force_dot_t190;
+        let force_dot_t193 = force_dot_t36 + force_dot_t192;
+        let force_dot_t194 = e_v_2 * force_dot_t193;
+        let force_dot_t195 = force_dot_t184 - force_dot_t194;
+        let force_dot_t196 = force_t18 * force_dot_t195;
+        let force_dot_t197 = force_dot_t196 - force_dot_t183;
+        let force_dot_t198 = force_dot_t182 + force_dot_t197;
+        let force_dot_2 = p_star[3][2] - force_dot_t198;
+        let r_star_dot_t3 = force_2 * force_dot_2;
+        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = force_2 * force_2;
         let r_star_t4 = r_star_t2 + r_star_t3;
         let r_star_t5 = libm::sqrtf(r_star_t4);
         let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let force_dot_t33 = u_sigma_t3 * e_v_2;
-        let force_dot_t34 = e_p_2 * e_v_2;
-        let force_dot_t35 = u_sigma_t3 * force_dot_t34;
-        let force_dot_t36 = u_d_sigma_t0 * force_dot_t35;
-        let force_dot_t37 = e_p_2 * force_dot_t36;
-        let force_dot_t38 = force_dot_t33 - force_dot_t37;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
-        let thrust_t3 = state.rot[8] * force_2;
-        let thrust = thrust_t2 + thrust_t3;
-        let force_dot_t39 = state.rot[8] * thrust;
-        let force_dot_t40 = force_dot_t39 - params.g;
-        let force_dot_t41 = force_dot_t40 - p_star[2][2];
-        let force_dot_t42 = u_d_omega_t16 * force_dot_t41;
-        let force_dot_t43 = force_dot_t41 + force_dot_t42;
-        let force_dot_t44 = force_dot_t38 + force_dot_t43;
-        let force_dot_t45 = sigma_t3 * force_dot_t44;
-        let force_dot_t46 = sigma_t3 * sigma_t3;
-        let force_dot_t47 = lyapunov_z * force_dot_t44;
-        let force_dot_t48 = sigma_t3 * force_dot_t47;
-        let force_dot_t49 = force_dot_t46 * force_dot_t48;
-        let force_dot_t50 = lyapunov_z * force_dot_t49;
-        let force_dot_t51 = force_dot_t45 - force_dot_t50;
-        let force_dot_t52 = force_t0 * force_dot_t38;
-        let force_dot_t62: f32 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t53 = psi_t4 * psi_t4;
-            let force_dot_t54 = psi_t1 * force_dot_t42;
-            let force_dot_t55 = psi_t1 * psi_t1;
-            let force_dot_t56 = force_dot_t38 + force_dot_t41;
-            let force_dot_t57 = force_dot_t55 * force_dot_t56;
-            let force_dot_t58 = omega_1_excess * force_dot_t57;
-            let force_dot_t59 = force_dot_t54 - force_dot_t58;
-            let force_dot_t60 = force_dot_t53 * force_dot_t59;
-            let force_dot_t61 = -force_dot_t60;
-            force_dot_t61
-        };
-        let force_dot_t63 = params.k * force_dot_t62;
-        let force_dot_t64 = u_sigma * force_dot_t63;
-        let force_dot_t65 = force_dot_t52 + force_dot_t64;
-        let force_dot_t66 = force_t2 * force_dot_t65;
-        let force_dot_t67 = force_t2 * force_t2;
-        let force_dot_t68 = force_dot_t10 * force_dot_t41;
-        let force_dot_t69 = force_dot_t67 * force_dot_t68;
-        let force_dot_t70 = force_t1 * force_dot_t69;
-        let force_dot_t71 = force_dot_t66 - force_dot_t70;
-        let force_dot_t72 = force_dot_t51 + force_dot_t71;
-        let force_dot_t73 = force_t5 * force_dot_t69;
-        let force_dot_t74 = u_d_sigma_t1 * e_v_2;
-        let force_dot_t75 = u_d_sigma_t0 * force_dot_t38;
-        let force_dot_t76 = u_sigma_t3 * force_dot_t36;
-        let force_dot_t77 = u_sigma * force_dot_t76;
-        let force_dot_t78 = -2.0 * force_dot_t77;
-        let force_dot_t79 = force_dot_t75 + force_dot_t78;
-        let force_dot_t80 = e_p_2 * force_dot_t79;
-        let force_dot_t81 = force_dot_t74 + force_dot_t80;
-        let force_dot_t82 = force_dot_t36 + force_dot_t81;
-        let force_dot_t83 = e_v_2 * force_dot_t82;
-        let force_dot_t84 = u_d_sigma * force_dot_t41;
-        let force_dot_t85 = force_dot_t84 - force_dot_t83;
-        let force_dot_t86 = force_t2 * force_dot_t85;
-        let force_dot_t87 = force_dot_t86 - force_dot_t73;
-        let force_dot_t88 = force_dot_t72 + force_dot_t87;
-        let force_dot_2 = p_star[3][2] - force_dot_t88;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t89 = u_sigma_t7 * e_v_0;
-        let force_dot_t90 = e_p_0 * e_v_0;
-        let force_dot_t91 = u_sigma_t7 * force_dot_t90;
-        let force_dot_t92 = u_d_sigma_t3 * force_dot_t91;
-        let force_dot_t93 = e_p_0 * force_dot_t92;
-        let force_dot_t94 = force_dot_t89 - force_dot_t93;
-        let force_dot_t95 = state.rot[2] * thrust;
-        let force_dot_t96 = force_dot_t95 - p_star[2][0];
-        let force_dot_t97 = u_d_omega_t33 * force_dot_t96;
-        let force_dot_t98 = force_dot_t96 + force_dot_t97;
-        let force_dot_t99 = force_dot_t94 + force_dot_t98;
-        let force_dot_t100 = sigma_t7 * force_dot_t99;
-        let force_dot_t101 = sigma_t7 * sigma_t7;
-        let force_dot_t102 = lyapunov_z_2 * force_dot_t99;
-        let force_dot_t103 = sigma_t7 * force_dot_t102;
-        let force_dot_t104 = force_dot_t101 * force_dot_t103;
-        let force_dot_t105 = lyapunov_z_2 * force_dot_t104;
-        let force_dot_t106 = force_dot_t100 - force_dot_t105;
-        let force_dot_t107 = force_t9 * force_dot_t94;
-        let force_dot_t117: f32 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t108 = psi_t9 * psi_t9;
-            let force_dot_t109 = psi_t6 * force_dot_t97;
-            let force_dot_t110 = psi_t6 * psi_t6;
-            let force_dot_t111 = force_dot_t94 + force_dot_t96;
-            let force_dot_t112 = force_dot_t110 * force_dot_t111;
-            let force_dot_t113 = omega_1_excess_2 * force_dot_t112;
-            let force_dot_t114 = force_dot_t109 - force_dot_t113;
-            let force_dot_t115 = force_dot_t108 * force_dot_t114;
-            let force_dot_t116 = -force_dot_t115;
-            force_dot_t116
-        };
-        let force_dot_t118 = params.k * force_dot_t117;
-        let force_dot_t119 = u_sigma_2 * force_dot_t118;
-        let force_dot_t120 = force_dot_t107 + force_dot_t119;
-        let force_dot_t121 = force_t11 * force_dot_t120;
-        let force_dot_t122 = force_t11 * force_t11;
-        let force_dot_t123 = force_dot_t21 * force_dot_t96;
-        let force_dot_t124 = force_dot_t122 * force_dot_t123;
-        let force_dot_t125 = force_t10 * force_dot_t124;
-        let force_dot_t126 = force_dot_t121 - force_dot_t125;
-        let force_dot_t127 = force_dot_t106 + force_dot_t126;
-        let force_dot_t128 = force_t14 * force_dot_t124;
-        let force_dot_t129 = u_d_sigma_t4 * e_v_0;
-        let force_dot_t130 = u_d_sigma_t3 * force_dot_t94;
-        let force_dot_t131 = u_sigma_t7 * force_dot_t92;
-        let force_dot_t132 = u_sigma_2 * force_dot_t131;
-        let force_dot_t133 = -2.0 * force_dot_t132;
-        let force_dot_t134 = force_dot_t130 + force_dot_t133;
-        let force_dot_t135 = e_p_0 * force_dot_t134;
-        let force_dot_t136 = force_dot_t129 + force_dot_t135;
-        let force_dot_t137 = force_dot_t92 + force_dot_t136;
-        let force_dot_t138 = e_v_0 * force_dot_t137;
-        let force_dot_t139 = u_d_sigma_2 * force_dot_t96;
-        let force_dot_t140 = force_dot_t139 - force_dot_t138;
-        let force_dot_t141 = force_t11 * force_dot_t140;
-        let force_dot_t142 = force_dot_t141 - force_dot_t128;
-        let force_dot_t143 = force_dot_t127 + force_dot_t142;
-        let force_dot_0 = p_star[3][0] - force_dot_t143;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t144 = u_sigma_t11 * e_v_1;
-        let force_dot_t145 = e_p_1 * e_v_1;
-        let force_dot_t146 = u_sigma_t11 * force_dot_t145;
-        let force_dot_t147 = u_d_sigma_t6 * force_dot_t146;
-        let force_dot_t148 = e_p_1 * force_dot_t147;
-        let force_dot_t149 = force_dot_t144 - force_dot_t148;
-        let force_dot_t150 = state.rot[5] * thrust;
-        let force_dot_t151 = force_dot_t150 - p_star[2][1];
-        let force_dot_t152 = u_d_omega_t50 * force_dot_t151;
-        let force_dot_t153 = force_dot_t151 + force_dot_t152;
-        let force_dot_t154 = force_dot_t149 + force_dot_t153;
-        let force_dot_t155 = sigma_t11 * force_dot_t154;
-        let force_dot_t156 = sigma_t11 * sigma_t11;
-        let force_dot_t157 = lyapunov_z_3 * force_dot_t154;
-        let force_dot_t158 = sigma_t11 * force_dot_t157;
-        let force_dot_t159 = force_dot_t156 * force_dot_t158;
-        let force_dot_t160 = lyapunov_z_3 * force_dot_t159;
-        let force_dot_t161 = force_dot_t155 - force_dot_t160;
-        let force_dot_t162 = force_t17 * force_dot_t149;
-        let force_dot_t172: f32 = if psi_c2 {
-            0.0
-        } else {
-            let force_dot_t163 = psi_t14 * psi_t14;
-            let force_dot_t164 = psi_t11 * force_dot_t152;
-            let force_dot_t165 = psi_t11 * psi_t11;
-            let force_dot_t166 = force_dot_t149 + force_dot_t151;
-            let force_dot_t167 = force_dot_t165 * force_dot_t166;
-            let force_dot_t168 = omega_1_excess_3 * force_dot_t167;
-            let force_dot_t169 = force_dot_t164 - force_dot_t168;
-            let force_dot_t170 = force_dot_t163 * force_dot_t169;
-            let force_dot_t171 = -force_dot_t170;
-            force_dot_t171
-        };
-        let force_dot_t173 = params.k * force_dot_t172;
-        let force_dot_t174 = u_sigma_3 * force_dot_t173;
-        let force_dot_t175 = force_dot_t162 + force_dot_t174;
-        let force_dot_t176 = force_t19 * force_dot_t175;
-        let force_dot_t177 = force_t19 * force_t19;
-        let force_dot_t178 = force_dot_t32 * force_dot_t151;
-        let force_dot_t179 = force_dot_t177 * force_dot_t178;
-        let force_dot_t180 = force_t18 * force_dot_t179;
-        let force_dot_t181 = force_dot_t176 - force_dot_t180;
-        let force_dot_t182 = force_dot_t161 + force_dot_t181;
-        let force_dot_t183 = force_t22 * force_dot_t179;
-        let force_dot_t184 = u_d_sigma_t7 * e_v_1;
-        let force_dot_t185 = u_d_sigma_t6 * force_dot_t149;
-        let force_dot_t186 = u_sigma_t11 * force_dot_t147;
-        let force_dot_t187 = u_sigma_3 * force_dot_t186;
-        let force_dot_t188 = -2.0 * force_dot_t187;
-        let force_dot_t189 = force_dot_t185 + force_dot_t188;
-        let force_dot_t190 = e_p_1 * force_dot_t189;
-        let force_dot_t191 = force_dot_t184 + force_dot_t190;
-        let force_dot_t192 = force_dot_t147 + force_dot_t191;
-        let force_dot_t193 = e_v_1 * force_dot_t192;
-        let force_dot_t194 = u_d_sigma_3 * force_dot_t151;
-        let force_dot_t195 = force_dot_t194 - force_dot_t193;
-        let force_dot_t196 = force_t19 * force_dot_t195;
-        let force_dot_t197 = force_dot_t196 - force_dot_t183;
-        let force_dot_t198 = force_dot_t182 + force_dot_t197;
-        let force_dot_1 = p_star[3][1] - force_dot_t198;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t9 = state.rot[5] * dv_pv_de_v3_2;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t10 = state.rot[8] * dv_pv_de_v3_1;
-        let omega_t11 = omega_t9 - omega_t10;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t23 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t24 = omega_t22 - omega_t23;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t39 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t40 = omega_t38 - omega_t39;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let sigma_int = u_sigma_t6 - 1.0;
-        let lyapunov_t0 = params.k * sigma_int;
-        let lyapunov_t1 = 0.5 * sigma_t4;
-        let lyapunov = lyapunov_t0 + lyapunov_t1;
-        let sigma_int_2 = u_sigma_t10 - 1.0;
-        let lyapunov_t2 = params.k * sigma_int_2;
-        let lyapunov_t3 = 0.5 * sigma_t8;
-        let lyapunov_2 = lyapunov_t2 + lyapunov_t3;
-        let v_pv3_t0 = lyapunov + lyapunov_2;
-        let sigma_int_3 = u_sigma_t2 - 1.0;
-        let lyapunov_t4 = params.k * sigma_int_3;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t0 = state.rot[0] * omega_1;
+        let lyapunov_dot_t1 = state.rot[1] * omega_0;
+        let lyapunov_dot_t2 = lyapunov_dot_t0 - lyapunov_dot_t1;
+        let lyapunov_dot_t3 = r_star_0 * lyapunov_dot_t2;
+        let lyapunov_dot_t4 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t5 = lyapunov_dot_t3 + lyapunov_dot_t4;
+        let lyapunov_dot_t6 = state.rot[3] * omega_1;
+        let lyapunov_dot_t7 = state.rot[4] * omega_0;
+        let lyapunov_dot_t8 = lyapunov_dot_t6 - lyapunov_dot_t7;
+        let lyapunov_dot_t9 = r_star_1 * lyapunov_dot_t8;
+        let lyapunov_dot_t10 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+        let lyapunov_dot_t12 = lyapunov_dot_t5 + lyapunov_dot_t11;
+        let lyapunov_dot_t13 = state.rot[6] * omega_1;
+        let lyapunov_dot_t14 = state.rot[7] * omega_0;
+        let lyapunov_dot_t15 = lyapunov_dot_t13 - lyapunov_dot_t14;
+        let lyapunov_dot_t16 = r_star_2 * lyapunov_dot_t15;
+        let lyapunov_dot_t17 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t18 = lyapunov_dot_t16 + lyapunov_dot_t17;
+        let lyapunov_dot_t19 = lyapunov_dot_t12 + lyapunov_dot_t18;
+        let lyapunov_dot_t20 = params.k * force_dot_t73;
+        let lyapunov_dot_t21 = force_dot_t94 + lyapunov_dot_t20;
+        let lyapunov_dot_t22 = params.k * force_dot_t54;
+        let lyapunov_dot_t23 = force_dot_t130 + lyapunov_dot_t22;
+        let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
+        let lyapunov_dot_t25 = params.k * force_dot_t34;
+        let lyapunov_dot_t26 = force_dot_t166 + lyapunov_dot_t25;
+        let lyapunov_dot_t27 = lyapunov_dot_t24 + lyapunov_dot_t26;
+        let lyapunov_dot_t28 = params.w * lyapunov_dot_t19;
+        let lyapunov_dot = lyapunov_dot_t27 - lyapunov_dot_t28;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
         let lyapunov_t5 = 0.5 * sigma_t0;
-        let lyapunov_3 = lyapunov_t4 + lyapunov_t5;
+        let sigma_int = u_sigma_t2 - 1.0;
+        let lyapunov_t6 = params.k * sigma_int;
+        let lyapunov = lyapunov_t6 + lyapunov_t5;
+        let lyapunov_t7 = 0.5 * sigma_t4;
+        let sigma_int_2 = u_sigma_t6 - 1.0;
+        let lyapunov_t8 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t8 + lyapunov_t7;
+        let v_pv3_t0 = lyapunov + lyapunov_2;
+        let lyapunov_t9 = 0.5 * sigma_t8;
+        let sigma_int_3 = u_sigma_t10 - 1.0;
+        let lyapunov_t10 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t10 + lyapunov_t9;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t6 = state.rot[2] * r_star_0;
-        let lyapunov_t7 = state.rot[5] * r_star_1;
-        let lyapunov_t8 = lyapunov_t6 + lyapunov_t7;
-        let lyapunov_t9 = state.rot[8] * r_star_2;
-        let lyapunov_t10 = lyapunov_t8 + lyapunov_t9;
-        let lyapunov_t11 = 1.0 - lyapunov_t10;
+        let lyapunov_t11 = 1.0 - lyapunov_t4;
         let lyapunov_t12 = params.w * lyapunov_t11;
         let lyapunov_4 = v_pv3 + lyapunov_t12;
-        let lyapunov_dot_t0 = params.k * force_dot_t91;
-        let lyapunov_dot_t1 = force_dot_t102 + lyapunov_dot_t0;
-        let lyapunov_dot_t2 = params.k * force_dot_t146;
-        let lyapunov_dot_t3 = force_dot_t157 + lyapunov_dot_t2;
-        let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
-        let lyapunov_dot_t5 = params.k * force_dot_t35;
-        let lyapunov_dot_t6 = force_dot_t47 + lyapunov_dot_t5;
-        let lyapunov_dot_t7 = lyapunov_dot_t4 + lyapunov_dot_t6;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t8 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t9 = state.rot[1] * omega_0;
-        let lyapunov_dot_t10 = lyapunov_dot_t8 - lyapunov_dot_t9;
-        let lyapunov_dot_t11 = r_star_0 * lyapunov_dot_t10;
-        let lyapunov_dot_t12 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t13 = lyapunov_dot_t11 + lyapunov_dot_t12;
-        let lyapunov_dot_t14 = state.rot[3] * omega_1;
-        let lyapunov_dot_t15 = state.rot[4] * omega_0;
-        let lyapunov_dot_t16 = lyapunov_dot_t14 - lyapunov_dot_t15;
-        let lyapunov_dot_t17 = r_star_1 * lyapunov_dot_t16;
-        let lyapunov_dot_t18 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t19 = lyapunov_dot_t17 + lyapunov_dot_t18;
-        let lyapunov_dot_t20 = lyapunov_dot_t13 + lyapunov_dot_t19;
-        let lyapunov_dot_t21 = state.rot[6] * omega_1;
-        let lyapunov_dot_t22 = state.rot[7] * omega_0;
-        let lyapunov_dot_t23 = lyapunov_dot_t21 - lyapunov_dot_t22;
-        let lyapunov_dot_t24 = r_star_2 * lyapunov_dot_t23;
-        let lyapunov_dot_t25 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t26 = lyapunov_dot_t24 + lyapunov_dot_t25;
-        let lyapunov_dot_t27 = lyapunov_dot_t20 + lyapunov_dot_t26;
-        let lyapunov_dot_t28 = params.w * lyapunov_dot_t27;
-        let lyapunov_dot = lyapunov_dot_t7 - lyapunov_dot_t28;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -4011,10 +4011,10 @@ pub mod bounded_c3 {
             let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f64, f64, f64) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
                 let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666666666666666 * u_d_omega_t5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666666666666664 * omega_1_excess_t10;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
@@ -4024,10 +4024,10 @@ pub mod bounded_c3 {
                     let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f64, f64, f64) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666666666666666 * u_d_omega_t7;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666666666666664 * omega_1_excess_t13;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -4050,711 +4050,710 @@ pub mod bounded_c3 {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t33, lyapunov_dot_t38): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
-            let sigma_int_t0 = -0.5178571428571429 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
-                let rise_t0 = -0.5 - e_p_2;
-                let rise_t1 = 1.0 - rise_t0;
-                let rise_t2 = rise_t1 * rise_t1;
-                let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t0 * rise_t0;
-                let rise_t5 = rise_t0 + rise_t4;
-                let rise_t6 = 0.5 + rise_t5;
-                let rise_t7 = rise_t3 * rise_t6;
-                let rise = 1.0 - rise_t7;
-                let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = rise_t6 * u_d_sigma_t0;
-                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
-                let u_d_sigma_t3 = -2.0 * rise_t0;
-                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
-                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t4;
-                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = 0.5 * rise_t4;
-                let rise_int_t3 = rise_int_t1 + rise_int_t2;
-                let rise_int_t4 = rise_t4 * rise_t4;
-                let rise_int_t5 = rise_t0 * rise_int_t4;
-                let rise_int_t6 = -0.5 * rise_int_t5;
-                let rise_int_t7 = rise_int_t3 + rise_int_t6;
-                let rise_int_t8 = rise_t4 * rise_int_t4;
-                let rise_int_t9 = 0.5 * rise_int_t8;
-                let rise_int_t10 = rise_int_t7 + rise_int_t9;
-                let rise_int_t11 = rise_t0 * rise_t4;
-                let rise_int_t12 = rise_int_t4 * rise_int_t11;
-                let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
-                let rise_int = rise_int_t10 + rise_int_t13;
-                let force_dot_t11 = u_d_sigma_t0 * u_d_sigma_t4;
-                let force_dot_t12 = rise_t2 * rise_t6;
-                let force_dot_t13 = 3.0 * force_dot_t12;
-                let force_dot_t14 = force_dot_t11 + force_dot_t13;
-                let force_dot_t15 = 4.0 * force_dot_t14;
-                let force_dot_t16 = 4.0 * force_dot_t11;
-                let force_dot_t17 = 2.0 * rise_t3;
-                let force_dot_t18 = force_dot_t16 + force_dot_t17;
-                let force_dot_t19 = force_dot_t15 + force_dot_t18;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285714285714285 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t19, lyapunov_dot_t17)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
-                    let sigma_int_t1 = e_p_2 * e_p_2;
-                    let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
-                        let switch_10 = e_p_2 - 0.5;
-                        let rise_t8 = 1.0 - switch_10;
-                        let rise_t9 = rise_t8 * rise_t8;
-                        let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = switch_10 * switch_10;
-                        let rise_t12 = switch_10 + rise_t11;
-                        let rise_t13 = 0.5 + rise_t12;
-                        let rise_t14 = rise_t10 * rise_t13;
-                        let rise_2 = 1.0 - rise_t14;
-                        let u_d_sigma_t7 = rise_t8 * rise_t9;
-                        let u_d_sigma_t8 = rise_t13 * u_d_sigma_t7;
-                        let u_d_sigma_t9 = -4.0 * u_d_sigma_t8;
-                        let u_d_sigma_t10 = 2.0 * switch_10;
-                        let u_d_sigma_t11 = 1.0 + u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t11;
-                        let u_d_sigma_t13 = u_d_sigma_t9 + u_d_sigma_t12;
-                        let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * switch_10;
-                        let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t11;
-                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t11 * rise_t11;
-                        let rise_int_t19 = switch_10 * rise_int_t18;
-                        let rise_int_t20 = -0.5 * rise_int_t19;
-                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t11 * rise_int_t18;
-                        let rise_int_t23 = 0.5 * rise_int_t22;
-                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = switch_10 * rise_t11;
-                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
-                        let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
-                        let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let force_dot_t20 = u_d_sigma_t7 * u_d_sigma_t11;
-                        let force_dot_t21 = rise_t9 * rise_t13;
-                        let force_dot_t22 = -3.0 * force_dot_t21;
-                        let force_dot_t23 = force_dot_t20 + force_dot_t22;
-                        let force_dot_t24 = -4.0 * force_dot_t23;
-                        let force_dot_t25 = -4.0 * force_dot_t20;
-                        let force_dot_t26 = 2.0 * rise_t10;
-                        let force_dot_t27 = force_dot_t25 + force_dot_t26;
-                        let force_dot_t28 = force_dot_t24 + force_dot_t27;
-                        let force_dot_t29 = -force_dot_t28;
-                        let lyapunov_dot_t18 = switch_10 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_2 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t29, lyapunov_dot_t34)
-                    } else {
-                        let sigma_int_t3 = e_p_2 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35)
-                };
-                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36)
-            };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37)
-        };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f64 = if psi_c0 {
-            1.0
-        } else {
-            psi_t4
-        };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let u_omega = e_v_2 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_dot_t52): (f64, f64) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t51): (f64, f64) = if lyapunov_z < -0.5 {
-                let rise_t15 = -0.5 - lyapunov_z;
-                let rise_t16 = 1.0 - rise_t15;
-                let rise_t17 = rise_t16 * rise_t16;
-                let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t15 * rise_t15;
-                let rise_t20 = rise_t15 + rise_t19;
-                let rise_t21 = 0.5 + rise_t20;
-                let rise_t22 = rise_t18 * rise_t21;
-                let rise_3 = 1.0 - rise_t22;
-                let sigma_t0 = -rise_3;
-                let force_dot_t34 = rise_t16 * rise_t17;
-                let force_dot_t35 = rise_t21 * force_dot_t34;
-                let force_dot_t36 = 4.0 * force_dot_t35;
-                let force_dot_t37 = -2.0 * rise_t15;
-                let force_dot_t38 = force_dot_t37 - 1.0;
-                let force_dot_t39 = rise_t18 * force_dot_t38;
-                let force_dot_t40 = force_dot_t36 + force_dot_t39;
-                (sigma_t0, force_dot_t40)
-            } else {
-                let (sigma_t2, force_dot_t50): (f64, f64) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t49): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let switch_34 = lyapunov_z - 0.5;
-                        let rise_t23 = 1.0 - switch_34;
-                        let rise_t24 = rise_t23 * rise_t23;
-                        let rise_t25 = rise_t24 * rise_t24;
-                        let rise_t26 = switch_34 * switch_34;
-                        let rise_t27 = switch_34 + rise_t26;
-                        let rise_t28 = 0.5 + rise_t27;
-                        let rise_t29 = rise_t25 * rise_t28;
-                        let rise_4 = 1.0 - rise_t29;
-                        let force_dot_t41 = rise_t23 * rise_t24;
-                        let force_dot_t42 = rise_t28 * force_dot_t41;
-                        let force_dot_t43 = -4.0 * force_dot_t42;
-                        let force_dot_t44 = 2.0 * switch_34;
-                        let force_dot_t45 = 1.0 + force_dot_t44;
-                        let force_dot_t46 = rise_t25 * force_dot_t45;
-                        let force_dot_t47 = force_dot_t43 + force_dot_t46;
-                        let force_dot_t48 = -force_dot_t47;
-                        (rise_4, force_dot_t48)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t49)
-                };
-                (sigma_t2, force_dot_t50)
-            };
-            (sigma_t3, force_dot_t51)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t53 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f64, f64, f64) = if e_v_0 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f64, f64, f64) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666666666666664 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666666666666664 * u_d_omega_t20;
-            let force_dot_t54 = 36.0 + force_dot_t53;
-            let force_dot_t55 = 0.041666666666666664 * force_dot_t54;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t55)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666666666666664 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f64, f64, f64) = if e_v_0 < -1.0 {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f64, f64, f64) = if e_v_1 < -1.0 {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let u_d_omega_t22 = switch_21 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666666666666664 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666666666666666 * u_d_omega_t22;
-                let force_dot_t56 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t56)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t61): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f64, f64, f64) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t60): (f64, f64, f64) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f64, f64, f64) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666666666666664 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666666666666666 * u_d_omega_t24;
-                        let force_dot_t57 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t57)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666666666666664 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666666666666664 * u_d_omega_t28;
-                        let force_dot_t58 = force_dot_t53 - 36.0;
-                        let force_dot_t59 = 0.041666666666666664 * force_dot_t58;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t59)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666666666666664 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t60)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t61)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t62)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t86, lyapunov_dot_t77): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
-            let sigma_int_t7 = -0.5178571428571429 - e_p_0;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
-        } else {
-            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
-                let rise_t30 = -0.5 - e_p_0;
-                let rise_t31 = 1.0 - rise_t30;
-                let rise_t32 = rise_t31 * rise_t31;
-                let rise_t33 = rise_t32 * rise_t32;
-                let rise_t34 = rise_t30 * rise_t30;
-                let rise_t35 = rise_t30 + rise_t34;
-                let rise_t36 = 0.5 + rise_t35;
-                let rise_t37 = rise_t33 * rise_t36;
-                let rise_5 = 1.0 - rise_t37;
-                let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t31 * rise_t32;
-                let u_d_sigma_t19 = rise_t36 * u_d_sigma_t18;
-                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
-                let u_d_sigma_t21 = -2.0 * rise_t30;
-                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
-                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t22;
-                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t30;
-                let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t34;
-                let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t34 * rise_t34;
-                let rise_int_t33 = rise_t30 * rise_int_t32;
-                let rise_int_t34 = -0.5 * rise_int_t33;
-                let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t34 * rise_int_t32;
-                let rise_int_t37 = 0.5 * rise_int_t36;
-                let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t30 * rise_t34;
-                let rise_int_t40 = rise_int_t32 * rise_int_t39;
-                let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
-                let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t64 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t65 = rise_t32 * rise_t36;
-                let force_dot_t66 = 3.0 * force_dot_t65;
-                let force_dot_t67 = force_dot_t64 + force_dot_t66;
-                let force_dot_t68 = 4.0 * force_dot_t67;
-                let force_dot_t69 = 4.0 * force_dot_t64;
-                let force_dot_t70 = 2.0 * rise_t33;
-                let force_dot_t71 = force_dot_t69 + force_dot_t70;
-                let force_dot_t72 = force_dot_t68 + force_dot_t71;
-                let lyapunov_dot_t39 = -0.5 - rise_t30;
-                let lyapunov_dot_t40 = rise_t30 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t34 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285714285714285 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
-                    let sigma_int_t8 = e_p_0 * e_p_0;
-                    let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let switch_2 = e_p_0 - 0.5;
-                        let rise_t38 = 1.0 - switch_2;
-                        let rise_t39 = rise_t38 * rise_t38;
-                        let rise_t40 = rise_t39 * rise_t39;
-                        let rise_t41 = switch_2 * switch_2;
-                        let rise_t42 = switch_2 + rise_t41;
-                        let rise_t43 = 0.5 + rise_t42;
-                        let rise_t44 = rise_t40 * rise_t43;
-                        let rise_6 = 1.0 - rise_t44;
-                        let u_d_sigma_t25 = rise_t38 * rise_t39;
-                        let u_d_sigma_t26 = rise_t43 * u_d_sigma_t25;
-                        let u_d_sigma_t27 = -4.0 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = 2.0 * switch_2;
-                        let u_d_sigma_t29 = 1.0 + u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t29;
-                        let u_d_sigma_t31 = u_d_sigma_t27 + u_d_sigma_t30;
-                        let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * switch_2;
-                        let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t41;
-                        let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t41 * rise_t41;
-                        let rise_int_t47 = switch_2 * rise_int_t46;
-                        let rise_int_t48 = -0.5 * rise_int_t47;
-                        let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t41 * rise_int_t46;
-                        let rise_int_t51 = 0.5 * rise_int_t50;
-                        let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = switch_2 * rise_t41;
-                        let rise_int_t54 = rise_int_t46 * rise_int_t53;
-                        let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
-                        let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t73 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t74 = rise_t39 * rise_t43;
-                        let force_dot_t75 = -3.0 * force_dot_t74;
-                        let force_dot_t76 = force_dot_t73 + force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = -4.0 * force_dot_t73;
-                        let force_dot_t79 = 2.0 * rise_t40;
-                        let force_dot_t80 = force_dot_t78 + force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        let lyapunov_dot_t57 = switch_2 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_0 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t41 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t82, lyapunov_dot_t73)
-                    } else {
-                        let sigma_int_t10 = e_p_0 - 0.5178571428571429;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74)
-                };
-                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75)
-            };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
-        };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
-        let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
-        let psi_t8 = 1.0 + psi_t7;
-        let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f64 = if psi_c1 {
-            1.0
-        } else {
-            psi_t9
-        };
-        let force_t12 = params.k * psi_2;
-        let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
-        let u_omega_2 = e_v_0 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_dot_t105): (f64, f64) = if lyapunov_z_2 < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t7, force_dot_t104): (f64, f64) = if lyapunov_z_2 < -0.5 {
-                let rise_t45 = -0.5 - lyapunov_z_2;
-                let rise_t46 = 1.0 - rise_t45;
-                let rise_t47 = rise_t46 * rise_t46;
-                let rise_t48 = rise_t47 * rise_t47;
-                let rise_t49 = rise_t45 * rise_t45;
-                let rise_t50 = rise_t45 + rise_t49;
-                let rise_t51 = 0.5 + rise_t50;
-                let rise_t52 = rise_t48 * rise_t51;
-                let rise_7 = 1.0 - rise_t52;
-                let sigma_t4 = -rise_7;
-                let force_dot_t87 = rise_t46 * rise_t47;
-                let force_dot_t88 = rise_t51 * force_dot_t87;
-                let force_dot_t89 = 4.0 * force_dot_t88;
-                let force_dot_t90 = -2.0 * rise_t45;
-                let force_dot_t91 = force_dot_t90 - 1.0;
-                let force_dot_t92 = rise_t48 * force_dot_t91;
-                let force_dot_t93 = force_dot_t89 + force_dot_t92;
-                (sigma_t4, force_dot_t93)
-            } else {
-                let (sigma_t6, force_dot_t103): (f64, f64) = if lyapunov_z_2 <= 0.5 {
-                    (lyapunov_z_2, 1.0)
-                } else {
-                    let (sigma_t5, force_dot_t102): (f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let switch_18 = lyapunov_z_2 - 0.5;
-                        let rise_t53 = 1.0 - switch_18;
-                        let rise_t54 = rise_t53 * rise_t53;
-                        let rise_t55 = rise_t54 * rise_t54;
-                        let rise_t56 = switch_18 * switch_18;
-                        let rise_t57 = switch_18 + rise_t56;
-                        let rise_t58 = 0.5 + rise_t57;
-                        let rise_t59 = rise_t55 * rise_t58;
-                        let rise_8 = 1.0 - rise_t59;
-                        let force_dot_t94 = rise_t53 * rise_t54;
-                        let force_dot_t95 = rise_t58 * force_dot_t94;
-                        let force_dot_t96 = -4.0 * force_dot_t95;
-                        let force_dot_t97 = 2.0 * switch_18;
-                        let force_dot_t98 = 1.0 + force_dot_t97;
-                        let force_dot_t99 = rise_t55 * force_dot_t98;
-                        let force_dot_t100 = force_dot_t96 + force_dot_t99;
-                        let force_dot_t101 = -force_dot_t100;
-                        (rise_8, force_dot_t101)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t5, force_dot_t102)
-                };
-                (sigma_t6, force_dot_t103)
-            };
-            (sigma_t7, force_dot_t104)
-        };
-        let force_t15 = sigma_2 + force_t14;
-        let force_t16 = force_t15 + force_t11;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t46 = e_v_0 * e_v_0;
+        let omega_1_excess_t47 = e_v_0 * omega_1_excess_t46;
         let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let omega_1_excess_t49 = 28.0 * e_v_0;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t106 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f64, f64, f64) = if e_v_1 < -2.0 {
+        let force_dot_t22 = 24.0 * e_v_0;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f64, f64, f64) = if e_v_0 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
             let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
             let omega_1_excess_t54 = 0.041666666666666664 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t35 = 36.0 * e_v_0;
             let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666666666666664 * u_d_omega_t37;
-            let force_dot_t107 = 36.0 + force_dot_t106;
-            let force_dot_t108 = 0.041666666666666664 * force_dot_t107;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t108)
+            let force_dot_t23 = 36.0 + force_dot_t22;
+            let force_dot_t24 = 0.041666666666666664 * force_dot_t23;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f64, f64, f64) = if e_v_1 < -1.0 {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f64, f64, f64) = if e_v_0 < -1.0 {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t55 = switch_13 * switch_13;
+                let u_d_omega_t39 = switch_13 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
                 let omega_1_excess_t57 = -0.041666666666666664 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666666666666666 * u_d_omega_t39;
-                let force_dot_t109 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t109)
+                let force_dot_t25 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t114): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f64, f64, f64) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t113): (f64, f64, f64) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f64, f64, f64) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t58 = switch_14 * switch_14;
+                        let u_d_omega_t41 = switch_14 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
                         let omega_1_excess_t60 = 0.041666666666666664 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666666666666666 * u_d_omega_t41;
-                        let force_dot_t110 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t110)
+                        let force_dot_t26 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t26)
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
                         let omega_1_excess_t65 = 0.041666666666666664 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t43 = -36.0 * e_v_0;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666666666666664 * u_d_omega_t45;
-                        let force_dot_t111 = force_dot_t106 - 36.0;
-                        let force_dot_t112 = 0.041666666666666664 * force_dot_t111;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t112)
+                        let force_dot_t27 = force_dot_t22 - 36.0;
+                        let force_dot_t28 = 0.041666666666666664 * force_dot_t27;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t28)
                     };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t113)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t29)
                 };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t114)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t30)
             };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t115)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t31)
         };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t55, lyapunov_dot_t38): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5178571428571429 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t54, lyapunov_dot_t37): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = rise_t0 * rise_t0;
+                let rise_int_t0 = rise_t0 * rise_t1;
+                let lyapunov_dot_t0 = rise_t1 * rise_int_t0;
+                let lyapunov_dot_t1 = -4.0 * lyapunov_dot_t0;
+                let rise_int_t1 = rise_t1 * rise_t1;
+                let rise_int_t2 = rise_t0 * rise_int_t1;
+                let lyapunov_dot_t2 = -2.0 * rise_int_t2;
+                let lyapunov_dot_t3 = lyapunov_dot_t2 + lyapunov_dot_t1;
+                let lyapunov_dot_t4 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t5 = -4.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = lyapunov_dot_t5 - rise_int_t1;
+                let lyapunov_dot_t7 = -0.5 * lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -0.5 - rise_t0;
+                let lyapunov_dot_t9 = lyapunov_dot_t8 + lyapunov_dot_t7;
+                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t3;
+                let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+                let lyapunov_dot_t12 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
+                let rise_int_t3 = rise_t1 * rise_int_t1;
+                let lyapunov_dot_t14 = -3.0 * rise_int_t3;
+                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+                let lyapunov_dot_t16 = -0.14285714285714285 * lyapunov_dot_t15;
+                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
+                let rise_t2 = rise_t0 + rise_t1;
+                let rise_t3 = 0.5 + rise_t2;
+                let rise_t4 = 1.0 - rise_t0;
+                let rise_t5 = rise_t4 * rise_t4;
+                let u_d_sigma_t0 = rise_t4 * rise_t5;
+                let u_d_sigma_t1 = rise_t3 * u_d_sigma_t0;
+                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = -2.0 * rise_t0;
+                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
+                let rise_t6 = rise_t5 * rise_t5;
+                let u_d_sigma_t5 = rise_t6 * u_d_sigma_t4;
+                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
+                let rise_int_t4 = 0.5 * rise_t0;
+                let rise_int_t5 = 0.125 + rise_int_t4;
+                let rise_int_t6 = 0.5 * rise_t1;
+                let rise_int_t7 = rise_int_t5 + rise_int_t6;
+                let rise_int_t8 = -0.5 * rise_int_t2;
+                let rise_int_t9 = rise_int_t7 + rise_int_t8;
+                let rise_int_t10 = 0.5 * rise_int_t3;
+                let rise_int_t11 = rise_int_t9 + rise_int_t10;
+                let rise_int_t12 = rise_int_t1 * rise_int_t0;
+                let rise_int_t13 = -0.14285714285714285 * rise_int_t12;
+                let rise_int = rise_int_t11 + rise_int_t13;
+                let force_dot_t33 = u_d_sigma_t0 * u_d_sigma_t4;
+                let force_dot_t34 = rise_t5 * rise_t3;
+                let force_dot_t35 = 3.0 * force_dot_t34;
+                let force_dot_t36 = force_dot_t33 + force_dot_t35;
+                let force_dot_t37 = 4.0 * force_dot_t33;
+                let force_dot_t38 = 2.0 * rise_t6;
+                let force_dot_t39 = force_dot_t37 + force_dot_t38;
+                let force_dot_t40 = 4.0 * force_dot_t36;
+                let force_dot_t41 = force_dot_t40 + force_dot_t39;
+                let rise_t7 = rise_t6 * rise_t3;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t41, lyapunov_dot_t17)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t53, lyapunov_dot_t36): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t52, lyapunov_dot_t35): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = switch_2 * switch_2;
+                        let rise_int_t14 = switch_2 * rise_t8;
+                        let lyapunov_dot_t18 = rise_t8 * rise_int_t14;
+                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+                        let rise_int_t15 = rise_t8 * rise_t8;
+                        let rise_int_t16 = switch_2 * rise_int_t15;
+                        let lyapunov_dot_t20 = 2.0 * rise_int_t16;
+                        let lyapunov_dot_t21 = lyapunov_dot_t20 + lyapunov_dot_t19;
+                        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
+                        let lyapunov_dot_t23 = switch_2 * rise_int_t14;
+                        let lyapunov_dot_t24 = 4.0 * lyapunov_dot_t23;
+                        let lyapunov_dot_t25 = rise_int_t15 + lyapunov_dot_t24;
+                        let lyapunov_dot_t26 = -0.5 * lyapunov_dot_t25;
+                        let lyapunov_dot_t27 = e_p_0 + lyapunov_dot_t26;
+                        let lyapunov_dot_t28 = lyapunov_dot_t27 + lyapunov_dot_t22;
+                        let lyapunov_dot_t29 = rise_int_t14 * rise_int_t14;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let rise_int_t17 = rise_t8 * rise_int_t15;
+                        let lyapunov_dot_t31 = 3.0 * rise_int_t17;
+                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = -0.14285714285714285 * lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
+                        let rise_int_t18 = 0.5 * switch_2;
+                        let rise_int_t19 = 0.125 + rise_int_t18;
+                        let rise_int_t20 = 0.5 * rise_t8;
+                        let rise_int_t21 = rise_int_t19 + rise_int_t20;
+                        let rise_int_t22 = -0.5 * rise_int_t16;
+                        let rise_int_t23 = rise_int_t21 + rise_int_t22;
+                        let rise_int_t24 = 0.5 * rise_int_t17;
+                        let rise_int_t25 = rise_int_t23 + rise_int_t24;
+                        let rise_int_t26 = rise_int_t15 * rise_int_t14;
+                        let rise_int_t27 = -0.14285714285714285 * rise_int_t26;
+                        let rise_int_2 = rise_int_t25 + rise_int_t27;
+                        let rise_t9 = switch_2 + rise_t8;
+                        let rise_t10 = 0.5 + rise_t9;
+                        let rise_t11 = 1.0 - switch_2;
+                        let rise_t12 = rise_t11 * rise_t11;
+                        let force_dot_t42 = rise_t12 * rise_t10;
+                        let force_dot_t43 = -3.0 * force_dot_t42;
+                        let u_d_sigma_t7 = rise_t11 * rise_t12;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let force_dot_t44 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t45 = force_dot_t44 + force_dot_t43;
+                        let force_dot_t46 = -4.0 * force_dot_t44;
+                        let rise_t13 = rise_t12 * rise_t12;
+                        let force_dot_t47 = 2.0 * rise_t13;
+                        let force_dot_t48 = force_dot_t46 + force_dot_t47;
+                        let force_dot_t49 = -4.0 * force_dot_t45;
+                        let force_dot_t50 = force_dot_t49 + force_dot_t48;
+                        let u_d_sigma_t10 = rise_t10 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t13 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let rise_t14 = rise_t13 * rise_t10;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let force_dot_t51 = -force_dot_t50;
+                        let rise_2 = 1.0 - rise_t14;
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t51, lyapunov_dot_t34)
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.5178571428571429;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t52, lyapunov_dot_t35)
+                };
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t53, lyapunov_dot_t36)
+            };
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t54, lyapunov_dot_t37)
+        };
+        let u_omega = e_v_0 + omega_1_excess_3;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess_3 * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi: f64 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t50;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t74): (f64, f64) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t73): (f64, f64) = if lyapunov_z < -0.5 {
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = rise_t15 * rise_t15;
+                let rise_t17 = rise_t15 + rise_t16;
+                let rise_t18 = 0.5 + rise_t17;
+                let rise_t19 = 1.0 - rise_t15;
+                let rise_t20 = rise_t19 * rise_t19;
+                let force_dot_t56 = rise_t19 * rise_t20;
+                let force_dot_t57 = rise_t18 * force_dot_t56;
+                let force_dot_t58 = 4.0 * force_dot_t57;
+                let rise_t21 = rise_t20 * rise_t20;
+                let force_dot_t59 = -2.0 * rise_t15;
+                let force_dot_t60 = force_dot_t59 - 1.0;
+                let force_dot_t61 = rise_t21 * force_dot_t60;
+                let force_dot_t62 = force_dot_t58 + force_dot_t61;
+                let rise_t22 = rise_t21 * rise_t18;
+                let rise_3 = 1.0 - rise_t22;
+                let sigma_t0 = -rise_3;
+                (sigma_t0, force_dot_t62)
+            } else {
+                let (sigma_t2, force_dot_t72): (f64, f64) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t71): (f64, f64) = if lyapunov_z <= 1.5 {
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = switch_18 * switch_18;
+                        let rise_t24 = switch_18 + rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = 1.0 - switch_18;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let force_dot_t63 = rise_t26 * rise_t27;
+                        let force_dot_t64 = rise_t25 * force_dot_t63;
+                        let force_dot_t65 = -4.0 * force_dot_t64;
+                        let rise_t28 = rise_t27 * rise_t27;
+                        let force_dot_t66 = 2.0 * switch_18;
+                        let force_dot_t67 = 1.0 + force_dot_t66;
+                        let force_dot_t68 = rise_t28 * force_dot_t67;
+                        let force_dot_t69 = force_dot_t65 + force_dot_t68;
+                        let rise_t29 = rise_t28 * rise_t25;
+                        let force_dot_t70 = -force_dot_t69;
+                        let rise_4 = 1.0 - rise_t29;
+                        (rise_4, force_dot_t70)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t71)
+                };
+                (sigma_t2, force_dot_t72)
+            };
+            (sigma_t3, force_dot_t73)
+        };
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t139, lyapunov_dot_t116): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t14 = -0.5178571428571429 - e_p_1;
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t97, lyapunov_dot_t77): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5178571428571429 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t96, lyapunov_dot_t76): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = rise_t30 * rise_t30;
+                let rise_int_t28 = rise_t30 * rise_t31;
+                let lyapunov_dot_t39 = rise_t31 * rise_int_t28;
+                let lyapunov_dot_t40 = -4.0 * lyapunov_dot_t39;
+                let rise_int_t29 = rise_t31 * rise_t31;
+                let rise_int_t30 = rise_t30 * rise_int_t29;
+                let lyapunov_dot_t41 = -2.0 * rise_int_t30;
+                let lyapunov_dot_t42 = lyapunov_dot_t41 + lyapunov_dot_t40;
+                let lyapunov_dot_t43 = rise_t30 * rise_int_t28;
+                let lyapunov_dot_t44 = -4.0 * lyapunov_dot_t43;
+                let lyapunov_dot_t45 = lyapunov_dot_t44 - rise_int_t29;
+                let lyapunov_dot_t46 = -0.5 * lyapunov_dot_t45;
+                let lyapunov_dot_t47 = -0.5 - rise_t30;
+                let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
+                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t42;
+                let lyapunov_dot_t50 = lyapunov_dot_t48 + lyapunov_dot_t49;
+                let lyapunov_dot_t51 = rise_int_t28 * rise_int_t28;
+                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
+                let rise_int_t31 = rise_t31 * rise_int_t29;
+                let lyapunov_dot_t53 = -3.0 * rise_int_t31;
+                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
+                let lyapunov_dot_t55 = -0.14285714285714285 * lyapunov_dot_t54;
+                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
+                let rise_t32 = rise_t30 + rise_t31;
+                let rise_t33 = 0.5 + rise_t32;
+                let rise_t34 = 1.0 - rise_t30;
+                let rise_t35 = rise_t34 * rise_t34;
+                let u_d_sigma_t18 = rise_t34 * rise_t35;
+                let u_d_sigma_t19 = rise_t33 * u_d_sigma_t18;
+                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
+                let u_d_sigma_t21 = -2.0 * rise_t30;
+                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
+                let rise_t36 = rise_t35 * rise_t35;
+                let u_d_sigma_t23 = rise_t36 * u_d_sigma_t22;
+                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
+                let rise_int_t32 = 0.5 * rise_t30;
+                let rise_int_t33 = 0.125 + rise_int_t32;
+                let rise_int_t34 = 0.5 * rise_t31;
+                let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                let rise_int_t36 = -0.5 * rise_int_t30;
+                let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                let rise_int_t38 = 0.5 * rise_int_t31;
+                let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                let rise_int_t40 = rise_int_t29 * rise_int_t28;
+                let rise_int_t41 = -0.14285714285714285 * rise_int_t40;
+                let rise_int_3 = rise_int_t39 + rise_int_t41;
+                let force_dot_t75 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t76 = rise_t35 * rise_t33;
+                let force_dot_t77 = 3.0 * force_dot_t76;
+                let force_dot_t78 = force_dot_t75 + force_dot_t77;
+                let force_dot_t79 = 4.0 * force_dot_t75;
+                let force_dot_t80 = 2.0 * rise_t36;
+                let force_dot_t81 = force_dot_t79 + force_dot_t80;
+                let force_dot_t82 = 4.0 * force_dot_t78;
+                let force_dot_t83 = force_dot_t82 + force_dot_t81;
+                let rise_t37 = rise_t36 * rise_t33;
+                let rise_5 = 1.0 - rise_t37;
+                let u_sigma_t4 = -rise_5;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t83, lyapunov_dot_t56)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t95, lyapunov_dot_t75): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t94, lyapunov_dot_t74): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = switch_6 * switch_6;
+                        let rise_int_t42 = switch_6 * rise_t38;
+                        let lyapunov_dot_t57 = rise_t38 * rise_int_t42;
+                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
+                        let rise_int_t43 = rise_t38 * rise_t38;
+                        let rise_int_t44 = switch_6 * rise_int_t43;
+                        let lyapunov_dot_t59 = 2.0 * rise_int_t44;
+                        let lyapunov_dot_t60 = lyapunov_dot_t59 + lyapunov_dot_t58;
+                        let lyapunov_dot_t61 = 0.5 * lyapunov_dot_t60;
+                        let lyapunov_dot_t62 = switch_6 * rise_int_t42;
+                        let lyapunov_dot_t63 = 4.0 * lyapunov_dot_t62;
+                        let lyapunov_dot_t64 = rise_int_t43 + lyapunov_dot_t63;
+                        let lyapunov_dot_t65 = -0.5 * lyapunov_dot_t64;
+                        let lyapunov_dot_t66 = e_p_1 + lyapunov_dot_t65;
+                        let lyapunov_dot_t67 = lyapunov_dot_t66 + lyapunov_dot_t61;
+                        let lyapunov_dot_t68 = rise_int_t42 * rise_int_t42;
+                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
+                        let rise_int_t45 = rise_t38 * rise_int_t43;
+                        let lyapunov_dot_t70 = 3.0 * rise_int_t45;
+                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
+                        let lyapunov_dot_t72 = -0.14285714285714285 * lyapunov_dot_t71;
+                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
+                        let rise_int_t46 = 0.5 * switch_6;
+                        let rise_int_t47 = 0.125 + rise_int_t46;
+                        let rise_int_t48 = 0.5 * rise_t38;
+                        let rise_int_t49 = rise_int_t47 + rise_int_t48;
+                        let rise_int_t50 = -0.5 * rise_int_t44;
+                        let rise_int_t51 = rise_int_t49 + rise_int_t50;
+                        let rise_int_t52 = 0.5 * rise_int_t45;
+                        let rise_int_t53 = rise_int_t51 + rise_int_t52;
+                        let rise_int_t54 = rise_int_t43 * rise_int_t42;
+                        let rise_int_t55 = -0.14285714285714285 * rise_int_t54;
+                        let rise_int_4 = rise_int_t53 + rise_int_t55;
+                        let rise_t39 = switch_6 + rise_t38;
+                        let rise_t40 = 0.5 + rise_t39;
+                        let rise_t41 = 1.0 - switch_6;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let force_dot_t84 = rise_t42 * rise_t40;
+                        let force_dot_t85 = -3.0 * force_dot_t84;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let force_dot_t86 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t87 = force_dot_t86 + force_dot_t85;
+                        let force_dot_t88 = -4.0 * force_dot_t86;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let force_dot_t89 = 2.0 * rise_t43;
+                        let force_dot_t90 = force_dot_t88 + force_dot_t89;
+                        let force_dot_t91 = -4.0 * force_dot_t87;
+                        let force_dot_t92 = force_dot_t91 + force_dot_t90;
+                        let u_d_sigma_t28 = rise_t40 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let rise_t44 = rise_t43 * rise_t40;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let force_dot_t93 = -force_dot_t92;
+                        let rise_6 = 1.0 - rise_t44;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t93, lyapunov_dot_t73)
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.5178571428571429;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t94, lyapunov_dot_t74)
+                };
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t95, lyapunov_dot_t75)
+            };
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t96, lyapunov_dot_t76)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_2: f64 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
+        let (sigma_2, force_dot_t116): (f64, f64) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t115): (f64, f64) = if lyapunov_z_2 < -0.5 {
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = rise_t45 * rise_t45;
+                let rise_t47 = rise_t45 + rise_t46;
+                let rise_t48 = 0.5 + rise_t47;
+                let rise_t49 = 1.0 - rise_t45;
+                let rise_t50 = rise_t49 * rise_t49;
+                let force_dot_t98 = rise_t49 * rise_t50;
+                let force_dot_t99 = rise_t48 * force_dot_t98;
+                let force_dot_t100 = 4.0 * force_dot_t99;
+                let rise_t51 = rise_t50 * rise_t50;
+                let force_dot_t101 = -2.0 * rise_t45;
+                let force_dot_t102 = force_dot_t101 - 1.0;
+                let force_dot_t103 = rise_t51 * force_dot_t102;
+                let force_dot_t104 = force_dot_t100 + force_dot_t103;
+                let rise_t52 = rise_t51 * rise_t48;
+                let rise_7 = 1.0 - rise_t52;
+                let sigma_t4 = -rise_7;
+                (sigma_t4, force_dot_t104)
+            } else {
+                let (sigma_t6, force_dot_t114): (f64, f64) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t113): (f64, f64) = if lyapunov_z_2 <= 1.5 {
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = switch_26 * switch_26;
+                        let rise_t54 = switch_26 + rise_t53;
+                        let rise_t55 = 0.5 + rise_t54;
+                        let rise_t56 = 1.0 - switch_26;
+                        let rise_t57 = rise_t56 * rise_t56;
+                        let force_dot_t105 = rise_t56 * rise_t57;
+                        let force_dot_t106 = rise_t55 * force_dot_t105;
+                        let force_dot_t107 = -4.0 * force_dot_t106;
+                        let rise_t58 = rise_t57 * rise_t57;
+                        let force_dot_t108 = 2.0 * switch_26;
+                        let force_dot_t109 = 1.0 + force_dot_t108;
+                        let force_dot_t110 = rise_t58 * force_dot_t109;
+                        let force_dot_t111 = force_dot_t107 + force_dot_t110;
+                        let rise_t59 = rise_t58 * rise_t55;
+                        let force_dot_t112 = -force_dot_t111;
+                        let rise_8 = 1.0 - rise_t59;
+                        (rise_8, force_dot_t112)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t113)
+                };
+                (sigma_t6, force_dot_t114)
+            };
+            (sigma_t7, force_dot_t115)
+        };
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t139, lyapunov_dot_t116): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+            let sigma_int_t14 = -0.5178571428571429 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t60 = -0.5 - e_p_1;
-                let rise_t61 = 1.0 - rise_t60;
-                let rise_t62 = rise_t61 * rise_t61;
-                let rise_t63 = rise_t62 * rise_t62;
-                let rise_t64 = rise_t60 * rise_t60;
-                let rise_t65 = rise_t60 + rise_t64;
-                let rise_t66 = 0.5 + rise_t65;
-                let rise_t67 = rise_t63 * rise_t66;
-                let rise_9 = 1.0 - rise_t67;
-                let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t61 * rise_t62;
-                let u_d_sigma_t37 = rise_t66 * u_d_sigma_t36;
-                let u_d_sigma_t38 = 4.0 * u_d_sigma_t37;
-                let u_d_sigma_t39 = -2.0 * rise_t60;
-                let u_d_sigma_t40 = u_d_sigma_t39 - 1.0;
-                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t40;
-                let u_d_sigma_t42 = u_d_sigma_t38 + u_d_sigma_t41;
-                let rise_int_t56 = 0.5 * rise_t60;
-                let rise_int_t57 = 0.125 + rise_int_t56;
-                let rise_int_t58 = 0.5 * rise_t64;
-                let rise_int_t59 = rise_int_t57 + rise_int_t58;
-                let rise_int_t60 = rise_t64 * rise_t64;
-                let rise_int_t61 = rise_t60 * rise_int_t60;
-                let rise_int_t62 = -0.5 * rise_int_t61;
-                let rise_int_t63 = rise_int_t59 + rise_int_t62;
-                let rise_int_t64 = rise_t64 * rise_int_t60;
-                let rise_int_t65 = 0.5 * rise_int_t64;
-                let rise_int_t66 = rise_int_t63 + rise_int_t65;
-                let rise_int_t67 = rise_t60 * rise_t64;
-                let rise_int_t68 = rise_int_t60 * rise_int_t67;
-                let rise_int_t69 = -0.14285714285714285 * rise_int_t68;
-                let rise_int_5 = rise_int_t66 + rise_int_t69;
-                let force_dot_t117 = u_d_sigma_t36 * u_d_sigma_t40;
-                let force_dot_t118 = rise_t62 * rise_t66;
-                let force_dot_t119 = 3.0 * force_dot_t118;
-                let force_dot_t120 = force_dot_t117 + force_dot_t119;
-                let force_dot_t121 = 4.0 * force_dot_t120;
-                let force_dot_t122 = 4.0 * force_dot_t117;
-                let force_dot_t123 = 2.0 * rise_t63;
-                let force_dot_t124 = force_dot_t122 + force_dot_t123;
-                let force_dot_t125 = force_dot_t121 + force_dot_t124;
-                let lyapunov_dot_t78 = -0.5 - rise_t60;
-                let lyapunov_dot_t79 = rise_t60 * rise_int_t67;
-                let lyapunov_dot_t80 = -4.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t80 - rise_int_t60;
-                let lyapunov_dot_t82 = -0.5 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t78 + lyapunov_dot_t82;
-                let lyapunov_dot_t84 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t85 = rise_t64 * rise_int_t67;
-                let lyapunov_dot_t86 = -4.0 * lyapunov_dot_t85;
-                let lyapunov_dot_t87 = lyapunov_dot_t84 + lyapunov_dot_t86;
-                let lyapunov_dot_t88 = 0.5 * lyapunov_dot_t87;
-                let lyapunov_dot_t89 = lyapunov_dot_t83 + lyapunov_dot_t88;
-                let lyapunov_dot_t90 = rise_int_t67 * rise_int_t67;
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = rise_t60 * rise_t60;
+                let rise_int_t56 = rise_t60 * rise_t61;
+                let lyapunov_dot_t78 = rise_t61 * rise_int_t56;
+                let lyapunov_dot_t79 = -4.0 * lyapunov_dot_t78;
+                let rise_int_t57 = rise_t61 * rise_t61;
+                let rise_int_t58 = rise_t60 * rise_int_t57;
+                let lyapunov_dot_t80 = -2.0 * rise_int_t58;
+                let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t79;
+                let lyapunov_dot_t82 = rise_t60 * rise_int_t56;
+                let lyapunov_dot_t83 = -4.0 * lyapunov_dot_t82;
+                let lyapunov_dot_t84 = lyapunov_dot_t83 - rise_int_t57;
+                let lyapunov_dot_t85 = -0.5 * lyapunov_dot_t84;
+                let lyapunov_dot_t86 = -0.5 - rise_t60;
+                let lyapunov_dot_t87 = lyapunov_dot_t86 + lyapunov_dot_t85;
+                let lyapunov_dot_t88 = 0.5 * lyapunov_dot_t81;
+                let lyapunov_dot_t89 = lyapunov_dot_t87 + lyapunov_dot_t88;
+                let lyapunov_dot_t90 = rise_int_t56 * rise_int_t56;
                 let lyapunov_dot_t91 = -4.0 * lyapunov_dot_t90;
-                let lyapunov_dot_t92 = -3.0 * rise_int_t64;
+                let rise_int_t59 = rise_t61 * rise_int_t57;
+                let lyapunov_dot_t92 = -3.0 * rise_int_t59;
                 let lyapunov_dot_t93 = lyapunov_dot_t91 + lyapunov_dot_t92;
                 let lyapunov_dot_t94 = -0.14285714285714285 * lyapunov_dot_t93;
                 let lyapunov_dot_t95 = lyapunov_dot_t89 + lyapunov_dot_t94;
+                let rise_t62 = rise_t60 + rise_t61;
+                let rise_t63 = 0.5 + rise_t62;
+                let rise_t64 = 1.0 - rise_t60;
+                let rise_t65 = rise_t64 * rise_t64;
+                let u_d_sigma_t36 = rise_t64 * rise_t65;
+                let u_d_sigma_t37 = rise_t63 * u_d_sigma_t36;
+                let u_d_sigma_t38 = 4.0 * u_d_sigma_t37;
+                let u_d_sigma_t39 = -2.0 * rise_t60;
+                let u_d_sigma_t40 = u_d_sigma_t39 - 1.0;
+                let rise_t66 = rise_t65 * rise_t65;
+                let u_d_sigma_t41 = rise_t66 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t38 + u_d_sigma_t41;
+                let rise_int_t60 = 0.5 * rise_t60;
+                let rise_int_t61 = 0.125 + rise_int_t60;
+                let rise_int_t62 = 0.5 * rise_t61;
+                let rise_int_t63 = rise_int_t61 + rise_int_t62;
+                let rise_int_t64 = -0.5 * rise_int_t58;
+                let rise_int_t65 = rise_int_t63 + rise_int_t64;
+                let rise_int_t66 = 0.5 * rise_int_t59;
+                let rise_int_t67 = rise_int_t65 + rise_int_t66;
+                let rise_int_t68 = rise_int_t57 * rise_int_t56;
+                let rise_int_t69 = -0.14285714285714285 * rise_int_t68;
+                let rise_int_5 = rise_int_t67 + rise_int_t69;
+                let force_dot_t117 = u_d_sigma_t36 * u_d_sigma_t40;
+                let force_dot_t118 = rise_t65 * rise_t63;
+                let force_dot_t119 = 3.0 * force_dot_t118;
+                let force_dot_t120 = force_dot_t117 + force_dot_t119;
+                let force_dot_t121 = 4.0 * force_dot_t117;
+                let force_dot_t122 = 2.0 * rise_t66;
+                let force_dot_t123 = force_dot_t121 + force_dot_t122;
+                let force_dot_t124 = 4.0 * force_dot_t120;
+                let force_dot_t125 = force_dot_t124 + force_dot_t123;
+                let rise_t67 = rise_t66 * rise_t63;
+                let rise_9 = 1.0 - rise_t67;
+                let u_sigma_t8 = -rise_9;
                 (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t125, lyapunov_dot_t95)
             } else {
-                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
-                    let sigma_int_t15 = e_p_1 * e_p_1;
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                    let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_2, 1.0, sigma_int_t16, 0.0, e_p_2)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t68 = 1.0 - switch_6;
-                        let rise_t69 = rise_t68 * rise_t68;
-                        let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = switch_6 * switch_6;
-                        let rise_t72 = switch_6 + rise_t71;
-                        let rise_t73 = 0.5 + rise_t72;
-                        let rise_t74 = rise_t70 * rise_t73;
-                        let rise_10 = 1.0 - rise_t74;
-                        let u_d_sigma_t43 = rise_t68 * rise_t69;
-                        let u_d_sigma_t44 = rise_t73 * u_d_sigma_t43;
-                        let u_d_sigma_t45 = -4.0 * u_d_sigma_t44;
-                        let u_d_sigma_t46 = 2.0 * switch_6;
-                        let u_d_sigma_t47 = 1.0 + u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t47;
-                        let u_d_sigma_t49 = u_d_sigma_t45 + u_d_sigma_t48;
-                        let u_d_sigma_t50 = -u_d_sigma_t49;
-                        let rise_int_t70 = 0.5 * switch_6;
-                        let rise_int_t71 = 0.125 + rise_int_t70;
-                        let rise_int_t72 = 0.5 * rise_t71;
-                        let rise_int_t73 = rise_int_t71 + rise_int_t72;
-                        let rise_int_t74 = rise_t71 * rise_t71;
-                        let rise_int_t75 = switch_6 * rise_int_t74;
-                        let rise_int_t76 = -0.5 * rise_int_t75;
-                        let rise_int_t77 = rise_int_t73 + rise_int_t76;
-                        let rise_int_t78 = rise_t71 * rise_int_t74;
-                        let rise_int_t79 = 0.5 * rise_int_t78;
-                        let rise_int_t80 = rise_int_t77 + rise_int_t79;
-                        let rise_int_t81 = switch_6 * rise_t71;
-                        let rise_int_t82 = rise_int_t74 * rise_int_t81;
-                        let rise_int_t83 = -0.14285714285714285 * rise_int_t82;
-                        let rise_int_6 = rise_int_t80 + rise_int_t83;
-                        let force_dot_t126 = u_d_sigma_t43 * u_d_sigma_t47;
-                        let force_dot_t127 = rise_t69 * rise_t73;
-                        let force_dot_t128 = -3.0 * force_dot_t127;
-                        let force_dot_t129 = force_dot_t126 + force_dot_t128;
-                        let force_dot_t130 = -4.0 * force_dot_t129;
-                        let force_dot_t131 = -4.0 * force_dot_t126;
-                        let force_dot_t132 = 2.0 * rise_t70;
-                        let force_dot_t133 = force_dot_t131 + force_dot_t132;
-                        let force_dot_t134 = force_dot_t130 + force_dot_t133;
-                        let force_dot_t135 = -force_dot_t134;
-                        let lyapunov_dot_t96 = switch_6 * rise_int_t81;
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = switch_10 * switch_10;
+                        let rise_int_t70 = switch_10 * rise_t68;
+                        let lyapunov_dot_t96 = rise_t68 * rise_int_t70;
                         let lyapunov_dot_t97 = 4.0 * lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = rise_int_t74 + lyapunov_dot_t97;
-                        let lyapunov_dot_t99 = -0.5 * lyapunov_dot_t98;
-                        let lyapunov_dot_t100 = e_p_1 + lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t102 = rise_t71 * rise_int_t81;
-                        let lyapunov_dot_t103 = 4.0 * lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = lyapunov_dot_t101 + lyapunov_dot_t103;
-                        let lyapunov_dot_t105 = 0.5 * lyapunov_dot_t104;
-                        let lyapunov_dot_t106 = lyapunov_dot_t100 + lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = rise_int_t81 * rise_int_t81;
+                        let rise_int_t71 = rise_t68 * rise_t68;
+                        let rise_int_t72 = switch_10 * rise_int_t71;
+                        let lyapunov_dot_t98 = 2.0 * rise_int_t72;
+                        let lyapunov_dot_t99 = lyapunov_dot_t98 + lyapunov_dot_t97;
+                        let lyapunov_dot_t100 = 0.5 * lyapunov_dot_t99;
+                        let lyapunov_dot_t101 = switch_10 * rise_int_t70;
+                        let lyapunov_dot_t102 = 4.0 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = rise_int_t71 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = -0.5 * lyapunov_dot_t103;
+                        let lyapunov_dot_t105 = e_p_2 + lyapunov_dot_t104;
+                        let lyapunov_dot_t106 = lyapunov_dot_t105 + lyapunov_dot_t100;
+                        let lyapunov_dot_t107 = rise_int_t70 * rise_int_t70;
                         let lyapunov_dot_t108 = 4.0 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = 3.0 * rise_int_t78;
+                        let rise_int_t73 = rise_t68 * rise_int_t71;
+                        let lyapunov_dot_t109 = 3.0 * rise_int_t73;
                         let lyapunov_dot_t110 = lyapunov_dot_t108 + lyapunov_dot_t109;
                         let lyapunov_dot_t111 = -0.14285714285714285 * lyapunov_dot_t110;
                         let lyapunov_dot_t112 = lyapunov_dot_t106 + lyapunov_dot_t111;
+                        let rise_int_t74 = 0.5 * switch_10;
+                        let rise_int_t75 = 0.125 + rise_int_t74;
+                        let rise_int_t76 = 0.5 * rise_t68;
+                        let rise_int_t77 = rise_int_t75 + rise_int_t76;
+                        let rise_int_t78 = -0.5 * rise_int_t72;
+                        let rise_int_t79 = rise_int_t77 + rise_int_t78;
+                        let rise_int_t80 = 0.5 * rise_int_t73;
+                        let rise_int_t81 = rise_int_t79 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t71 * rise_int_t70;
+                        let rise_int_t83 = -0.14285714285714285 * rise_int_t82;
+                        let rise_int_6 = rise_int_t81 + rise_int_t83;
+                        let rise_t69 = switch_10 + rise_t68;
+                        let rise_t70 = 0.5 + rise_t69;
+                        let rise_t71 = 1.0 - switch_10;
+                        let rise_t72 = rise_t71 * rise_t71;
+                        let force_dot_t126 = rise_t72 * rise_t70;
+                        let force_dot_t127 = -3.0 * force_dot_t126;
+                        let u_d_sigma_t43 = rise_t71 * rise_t72;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
+                        let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
+                        let force_dot_t128 = u_d_sigma_t43 * u_d_sigma_t45;
+                        let force_dot_t129 = force_dot_t128 + force_dot_t127;
+                        let force_dot_t130 = -4.0 * force_dot_t128;
+                        let rise_t73 = rise_t72 * rise_t72;
+                        let force_dot_t131 = 2.0 * rise_t73;
+                        let force_dot_t132 = force_dot_t130 + force_dot_t131;
+                        let force_dot_t133 = -4.0 * force_dot_t129;
+                        let force_dot_t134 = force_dot_t133 + force_dot_t132;
+                        let u_d_sigma_t46 = rise_t70 * u_d_sigma_t43;
+                        let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
+                        let u_d_sigma_t48 = rise_t73 * u_d_sigma_t45;
+                        let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
+                        let rise_t74 = rise_t73 * rise_t70;
+                        let u_d_sigma_t50 = -u_d_sigma_t49;
+                        let force_dot_t135 = -force_dot_t134;
+                        let rise_10 = 1.0 - rise_t74;
                         (rise_10, u_d_sigma_t50, rise_int_6, force_dot_t135, lyapunov_dot_t112)
                     } else {
-                        let sigma_int_t17 = e_p_1 - 0.5178571428571429;
+                        let sigma_int_t17 = e_p_2 - 0.5178571428571429;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
                     (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113)
@@ -4763,68 +4762,68 @@ pub mod bounded_c3 {
             };
             (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
+        let u_omega_3 = e_v_2 + omega_1_excess;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
         let psi_t11 = 1.0 / psi_t10;
-        let psi_t12 = omega_1_excess_3 * psi_t11;
+        let psi_t12 = omega_1_excess * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_3: f64 = if psi_c2 {
             1.0
         } else {
             psi_t14
         };
-        let force_t20 = params.k * psi_3;
-        let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
-        let u_omega_3 = e_v_1 + omega_1_excess_3;
-        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let force_t16 = params.k * psi_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t16;
+        let force_t17 = 1.0 / u_d_omega_3;
+        let force_t18 = u_sigma_3 * force_t16;
+        let force_t19 = force_t18 * force_t17;
         let (sigma_3, force_dot_t158): (f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0)
         } else {
             let (sigma_t11, force_dot_t157): (f64, f64) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
-                let rise_t76 = 1.0 - rise_t75;
-                let rise_t77 = rise_t76 * rise_t76;
-                let rise_t78 = rise_t77 * rise_t77;
-                let rise_t79 = rise_t75 * rise_t75;
-                let rise_t80 = rise_t75 + rise_t79;
-                let rise_t81 = 0.5 + rise_t80;
-                let rise_t82 = rise_t78 * rise_t81;
-                let rise_11 = 1.0 - rise_t82;
-                let sigma_t8 = -rise_11;
-                let force_dot_t140 = rise_t76 * rise_t77;
-                let force_dot_t141 = rise_t81 * force_dot_t140;
+                let rise_t76 = rise_t75 * rise_t75;
+                let rise_t77 = rise_t75 + rise_t76;
+                let rise_t78 = 0.5 + rise_t77;
+                let rise_t79 = 1.0 - rise_t75;
+                let rise_t80 = rise_t79 * rise_t79;
+                let force_dot_t140 = rise_t79 * rise_t80;
+                let force_dot_t141 = rise_t78 * force_dot_t140;
                 let force_dot_t142 = 4.0 * force_dot_t141;
+                let rise_t81 = rise_t80 * rise_t80;
                 let force_dot_t143 = -2.0 * rise_t75;
                 let force_dot_t144 = force_dot_t143 - 1.0;
-                let force_dot_t145 = rise_t78 * force_dot_t144;
+                let force_dot_t145 = rise_t81 * force_dot_t144;
                 let force_dot_t146 = force_dot_t142 + force_dot_t145;
+                let rise_t82 = rise_t81 * rise_t78;
+                let rise_11 = 1.0 - rise_t82;
+                let sigma_t8 = -rise_11;
                 (sigma_t8, force_dot_t146)
             } else {
                 let (sigma_t10, force_dot_t156): (f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t155): (f64, f64) = if lyapunov_z_3 <= 1.5 {
-                        let switch_26 = lyapunov_z_3 - 0.5;
-                        let rise_t83 = 1.0 - switch_26;
-                        let rise_t84 = rise_t83 * rise_t83;
-                        let rise_t85 = rise_t84 * rise_t84;
-                        let rise_t86 = switch_26 * switch_26;
-                        let rise_t87 = switch_26 + rise_t86;
-                        let rise_t88 = 0.5 + rise_t87;
-                        let rise_t89 = rise_t85 * rise_t88;
-                        let rise_12 = 1.0 - rise_t89;
-                        let force_dot_t147 = rise_t83 * rise_t84;
-                        let force_dot_t148 = rise_t88 * force_dot_t147;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = switch_34 * switch_34;
+                        let rise_t84 = switch_34 + rise_t83;
+                        let rise_t85 = 0.5 + rise_t84;
+                        let rise_t86 = 1.0 - switch_34;
+                        let rise_t87 = rise_t86 * rise_t86;
+                        let force_dot_t147 = rise_t86 * rise_t87;
+                        let force_dot_t148 = rise_t85 * force_dot_t147;
                         let force_dot_t149 = -4.0 * force_dot_t148;
-                        let force_dot_t150 = 2.0 * switch_26;
+                        let rise_t88 = rise_t87 * rise_t87;
+                        let force_dot_t150 = 2.0 * switch_34;
                         let force_dot_t151 = 1.0 + force_dot_t150;
-                        let force_dot_t152 = rise_t85 * force_dot_t151;
+                        let force_dot_t152 = rise_t88 * force_dot_t151;
                         let force_dot_t153 = force_dot_t149 + force_dot_t152;
+                        let rise_t89 = rise_t88 * rise_t85;
                         let force_dot_t154 = -force_dot_t153;
+                        let rise_12 = 1.0 - rise_t89;
                         (rise_12, force_dot_t154)
                     } else {
                         (1.0, 0.0)
@@ -4835,300 +4834,301 @@ pub mod bounded_c3 {
             };
             (sigma_t11, force_dot_t157)
         };
-        let force_t23 = sigma_3 + force_t22;
-        let force_t24 = force_t23 + force_t19;
-        let force_1 = p_star[2][1] - force_t24;
-        let r_star_t1 = force_1 * force_1;
-        let r_star_t2 = r_star_t0 + r_star_t1;
-        let r_star_t3 = force_2 * force_2;
-        let r_star_t4 = r_star_t2 + r_star_t3;
-        let r_star_t5 = libm::sqrt(r_star_t4);
-        let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
+        let force_t20 = sigma_3 + force_t19;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t17 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
         let thrust_t3 = state.rot[8] * force_2;
         let thrust = thrust_t2 + thrust_t3;
         let force_dot_t159 = state.rot[8] * thrust;
         let force_dot_t160 = force_dot_t159 - params.g;
         let force_dot_t161 = force_dot_t160 - p_star[2][2];
         let force_dot_t162 = u_d_omega_t16 * force_dot_t161;
-        let force_dot_t163 = force_dot_t161 + force_dot_t162;
-        let force_dot_t164 = force_t1 + force_dot_t163;
-        let force_dot_t165 = force_dot_t52 * force_dot_t164;
-        let force_dot_t166 = force_t3 * force_t1;
-        let force_dot_t176: f64 = if psi_c0 {
+        let force_dot_t172: f64 = if psi_c2 {
             0.0
         } else {
-            let force_dot_t167 = psi_t4 * psi_t4;
-            let force_dot_t168 = psi_t1 * force_dot_t162;
-            let force_dot_t169 = psi_t1 * psi_t1;
-            let force_dot_t170 = force_t1 + force_dot_t161;
-            let force_dot_t171 = force_dot_t169 * force_dot_t170;
-            let force_dot_t172 = omega_1_excess * force_dot_t171;
-            let force_dot_t173 = force_dot_t168 - force_dot_t172;
-            let force_dot_t174 = force_dot_t167 * force_dot_t173;
-            let force_dot_t175 = -force_dot_t174;
-            force_dot_t175
+            let force_dot_t163 = psi_t11 * psi_t11;
+            let force_dot_t164 = force_t21 + force_dot_t161;
+            let force_dot_t165 = force_dot_t163 * force_dot_t164;
+            let force_dot_t166 = omega_1_excess * force_dot_t165;
+            let force_dot_t167 = psi_t11 * force_dot_t162;
+            let force_dot_t168 = force_dot_t167 - force_dot_t166;
+            let force_dot_t169 = psi_t14 * psi_t14;
+            let force_dot_t170 = force_dot_t169 * force_dot_t168;
+            let force_dot_t171 = -force_dot_t170;
+            force_dot_t171
         };
-        let force_dot_t177 = params.k * force_dot_t176;
-        let force_dot_t178 = u_sigma * force_dot_t177;
-        let force_dot_t179 = force_dot_t166 + force_dot_t178;
-        let force_dot_t180 = force_t0 * force_dot_t179;
-        let force_dot_t181 = force_t0 * force_t0;
-        let force_dot_t182 = force_dot_t10 * force_dot_t161;
-        let force_dot_t183 = force_dot_t181 * force_dot_t182;
-        let force_dot_t184 = force_t4 * force_dot_t183;
-        let force_dot_t185 = force_dot_t180 - force_dot_t184;
-        let force_dot_t186 = force_dot_t165 + force_dot_t185;
-        let force_dot_t187 = force_t1 * force_dot_t183;
-        let force_dot_t188 = e_v_2 * force_dot_t33;
-        let force_dot_t189 = e_v_2 * force_dot_t188;
-        let force_dot_t190 = u_d_sigma * force_dot_t161;
-        let force_dot_t191 = force_dot_t189 + force_dot_t190;
-        let force_dot_t192 = force_t0 * force_dot_t191;
-        let force_dot_t193 = force_dot_t192 - force_dot_t187;
-        let force_dot_t194 = force_dot_t186 + force_dot_t193;
-        let force_dot_2 = p_star[3][2] - force_dot_t194;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t195 = state.rot[2] * thrust;
-        let force_dot_t196 = force_dot_t195 - p_star[2][0];
-        let force_dot_t197 = u_d_omega_t33 * force_dot_t196;
-        let force_dot_t198 = force_dot_t196 + force_dot_t197;
-        let force_dot_t199 = force_t10 + force_dot_t198;
-        let force_dot_t200 = force_dot_t105 * force_dot_t199;
-        let force_dot_t201 = force_t12 * force_t10;
-        let force_dot_t211: f64 = if psi_c1 {
+        let force_dot_t173 = state.rot[5] * thrust;
+        let force_dot_t174 = force_dot_t173 - p_star[2][1];
+        let force_dot_t175 = u_d_omega_t33 * force_dot_t174;
+        let force_dot_t185: f64 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t202 = psi_t9 * psi_t9;
-            let force_dot_t203 = psi_t6 * force_dot_t197;
-            let force_dot_t204 = psi_t6 * psi_t6;
-            let force_dot_t205 = force_t10 + force_dot_t196;
-            let force_dot_t206 = force_dot_t204 * force_dot_t205;
-            let force_dot_t207 = omega_1_excess_2 * force_dot_t206;
-            let force_dot_t208 = force_dot_t203 - force_dot_t207;
-            let force_dot_t209 = force_dot_t202 * force_dot_t208;
-            let force_dot_t210 = -force_dot_t209;
-            force_dot_t210
+            let force_dot_t176 = psi_t6 * psi_t6;
+            let force_dot_t177 = force_t13 + force_dot_t174;
+            let force_dot_t178 = force_dot_t176 * force_dot_t177;
+            let force_dot_t179 = omega_1_excess_2 * force_dot_t178;
+            let force_dot_t180 = psi_t6 * force_dot_t175;
+            let force_dot_t181 = force_dot_t180 - force_dot_t179;
+            let force_dot_t182 = psi_t9 * psi_t9;
+            let force_dot_t183 = force_dot_t182 * force_dot_t181;
+            let force_dot_t184 = -force_dot_t183;
+            force_dot_t184
         };
-        let force_dot_t212 = params.k * force_dot_t211;
-        let force_dot_t213 = u_sigma_2 * force_dot_t212;
-        let force_dot_t214 = force_dot_t201 + force_dot_t213;
-        let force_dot_t215 = force_t9 * force_dot_t214;
-        let force_dot_t216 = force_t9 * force_t9;
-        let force_dot_t217 = force_dot_t63 * force_dot_t196;
-        let force_dot_t218 = force_dot_t216 * force_dot_t217;
-        let force_dot_t219 = force_t13 * force_dot_t218;
-        let force_dot_t220 = force_dot_t215 - force_dot_t219;
-        let force_dot_t221 = force_dot_t200 + force_dot_t220;
-        let force_dot_t222 = force_t10 * force_dot_t218;
-        let force_dot_t223 = e_v_0 * force_dot_t86;
-        let force_dot_t224 = e_v_0 * force_dot_t223;
-        let force_dot_t225 = u_d_sigma_2 * force_dot_t196;
-        let force_dot_t226 = force_dot_t224 + force_dot_t225;
-        let force_dot_t227 = force_t9 * force_dot_t226;
-        let force_dot_t228 = force_dot_t227 - force_dot_t222;
-        let force_dot_t229 = force_dot_t221 + force_dot_t228;
-        let force_dot_0 = p_star[3][0] - force_dot_t229;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t230 = state.rot[5] * thrust;
-        let force_dot_t231 = force_dot_t230 - p_star[2][1];
-        let force_dot_t232 = u_d_omega_t50 * force_dot_t231;
-        let force_dot_t233 = force_dot_t231 + force_dot_t232;
-        let force_dot_t234 = force_t18 + force_dot_t233;
-        let force_dot_t235 = force_dot_t158 * force_dot_t234;
-        let force_dot_t236 = force_t20 * force_t18;
-        let force_dot_t246: f64 = if psi_c2 {
+        let force_dot_t186 = state.rot[2] * thrust;
+        let force_dot_t187 = force_dot_t186 - p_star[2][0];
+        let force_dot_t188 = u_d_omega_t50 * force_dot_t187;
+        let force_dot_t198: f64 = if psi_c0 {
             0.0
         } else {
-            let force_dot_t237 = psi_t14 * psi_t14;
-            let force_dot_t238 = psi_t11 * force_dot_t232;
-            let force_dot_t239 = psi_t11 * psi_t11;
-            let force_dot_t240 = force_t18 + force_dot_t231;
-            let force_dot_t241 = force_dot_t239 * force_dot_t240;
-            let force_dot_t242 = omega_1_excess_3 * force_dot_t241;
-            let force_dot_t243 = force_dot_t238 - force_dot_t242;
-            let force_dot_t244 = force_dot_t237 * force_dot_t243;
-            let force_dot_t245 = -force_dot_t244;
-            force_dot_t245
+            let force_dot_t189 = psi_t1 * psi_t1;
+            let force_dot_t190 = force_t5 + force_dot_t187;
+            let force_dot_t191 = force_dot_t189 * force_dot_t190;
+            let force_dot_t192 = omega_1_excess_3 * force_dot_t191;
+            let force_dot_t193 = psi_t1 * force_dot_t188;
+            let force_dot_t194 = force_dot_t193 - force_dot_t192;
+            let force_dot_t195 = psi_t4 * psi_t4;
+            let force_dot_t196 = force_dot_t195 * force_dot_t194;
+            let force_dot_t197 = -force_dot_t196;
+            force_dot_t197
         };
-        let force_dot_t247 = params.k * force_dot_t246;
-        let force_dot_t248 = u_sigma_3 * force_dot_t247;
-        let force_dot_t249 = force_dot_t236 + force_dot_t248;
-        let force_dot_t250 = force_t17 * force_dot_t249;
-        let force_dot_t251 = force_t17 * force_t17;
-        let force_dot_t252 = force_dot_t116 * force_dot_t231;
-        let force_dot_t253 = force_dot_t251 * force_dot_t252;
-        let force_dot_t254 = force_t21 * force_dot_t253;
-        let force_dot_t255 = force_dot_t250 - force_dot_t254;
-        let force_dot_t256 = force_dot_t235 + force_dot_t255;
-        let force_dot_t257 = force_t18 * force_dot_t253;
-        let force_dot_t258 = e_v_1 * force_dot_t139;
-        let force_dot_t259 = e_v_1 * force_dot_t258;
-        let force_dot_t260 = u_d_sigma_3 * force_dot_t231;
-        let force_dot_t261 = force_dot_t259 + force_dot_t260;
+        let force_dot_t199 = params.k * force_dot_t198;
+        let force_dot_t200 = u_sigma * force_dot_t199;
+        let force_dot_t201 = force_t0 * force_t5;
+        let force_dot_t202 = force_dot_t201 + force_dot_t200;
+        let force_dot_t203 = force_dot_t32 * force_dot_t187;
+        let force_dot_t204 = force_t1 * force_t1;
+        let force_dot_t205 = force_dot_t204 * force_dot_t203;
+        let force_dot_t206 = force_t1 * force_dot_t202;
+        let force_dot_t207 = force_t2 * force_dot_t205;
+        let force_dot_t208 = force_dot_t206 - force_dot_t207;
+        let force_dot_t209 = force_dot_t187 + force_dot_t188;
+        let force_dot_t210 = force_t5 + force_dot_t209;
+        let force_dot_t211 = force_dot_t74 * force_dot_t210;
+        let force_dot_t212 = force_dot_t211 + force_dot_t208;
+        let force_dot_t213 = force_t5 * force_dot_t205;
+        let force_dot_t214 = u_d_sigma * force_dot_t187;
+        let force_dot_t215 = e_v_0 * force_dot_t55;
+        let force_dot_t216 = e_v_0 * force_dot_t215;
+        let force_dot_t217 = force_dot_t216 + force_dot_t214;
+        let force_dot_t218 = force_t1 * force_dot_t217;
+        let force_dot_t219 = force_dot_t218 - force_dot_t213;
+        let force_dot_t220 = force_dot_t212 + force_dot_t219;
+        let force_dot_t221 = params.k * force_dot_t185;
+        let force_dot_t222 = u_sigma_2 * force_dot_t221;
+        let force_dot_t223 = force_t8 * force_t13;
+        let force_dot_t224 = force_dot_t223 + force_dot_t222;
+        let force_dot_t225 = force_dot_t21 * force_dot_t174;
+        let force_dot_t226 = force_t9 * force_t9;
+        let force_dot_t227 = force_dot_t226 * force_dot_t225;
+        let force_dot_t228 = force_t9 * force_dot_t224;
+        let force_dot_t229 = force_t10 * force_dot_t227;
+        let force_dot_t230 = force_dot_t228 - force_dot_t229;
+        let force_dot_t231 = force_dot_t174 + force_dot_t175;
+        let force_dot_t232 = force_t13 + force_dot_t231;
+        let force_dot_t233 = force_dot_t116 * force_dot_t232;
+        let force_dot_t234 = force_dot_t233 + force_dot_t230;
+        let force_dot_t235 = force_t13 * force_dot_t227;
+        let force_dot_t236 = u_d_sigma_2 * force_dot_t174;
+        let force_dot_t237 = e_v_1 * force_dot_t97;
+        let force_dot_t238 = e_v_1 * force_dot_t237;
+        let force_dot_t239 = force_dot_t238 + force_dot_t236;
+        let force_dot_t240 = force_t9 * force_dot_t239;
+        let force_dot_t241 = force_dot_t240 - force_dot_t235;
+        let force_dot_t242 = force_dot_t234 + force_dot_t241;
+        let force_dot_1 = p_star[3][1] - force_dot_t242;
+        let force_dot_0 = p_star[3][0] - force_dot_t220;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t243 = params.k * force_dot_t172;
+        let force_dot_t244 = u_sigma_3 * force_dot_t243;
+        let force_dot_t245 = force_t16 * force_t21;
+        let force_dot_t246 = force_dot_t245 + force_dot_t244;
+        let force_dot_t247 = force_dot_t10 * force_dot_t161;
+        let force_dot_t248 = force_t17 * force_t17;
+        let force_dot_t249 = force_dot_t248 * force_dot_t247;
+        let force_dot_t250 = force_t17 * force_dot_t246;
+        let force_dot_t251 = force_t18 * force_dot_t249;
+        let force_dot_t252 = force_dot_t250 - force_dot_t251;
+        let force_dot_t253 = force_dot_t161 + force_dot_t162;
+        let force_dot_t254 = force_t21 + force_dot_t253;
+        let force_dot_t255 = force_dot_t158 * force_dot_t254;
+        let force_dot_t256 = force_dot_t255 + force_dot_t252;
+        let force_dot_t257 = force_t21 * force_dot_t249;
+        let force_dot_t258 = u_d_sigma_3 * force_dot_t161;
+        let force_dot_t259 = e_v_2 * force_dot_t139;
+        let force_dot_t260 = e_v_2 * force_dot_t259;
+        let force_dot_t261 = force_dot_t260 + force_dot_t258;
         let force_dot_t262 = force_t17 * force_dot_t261;
         let force_dot_t263 = force_dot_t262 - force_dot_t257;
         let force_dot_t264 = force_dot_t256 + force_dot_t263;
-        let force_dot_1 = p_star[3][1] - force_dot_t264;
-        let r_star_dot_t3 = force_1 * force_dot_1;
+        let force_dot_2 = p_star[3][2] - force_dot_t264;
+        let r_star_dot_t3 = force_2 * force_dot_2;
         let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = force_2 * force_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrt(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t23 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t24 = omega_t23 - omega_t22;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t40 = omega_t39 - omega_t38;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = params.k * sigma_int_2;
-        let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let lyapunov_t3 = params.k * sigma_int_3;
-        let lyapunov_t4 = lyapunov_z_3 * lyapunov_z_3;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t117 = state.rot[0] * omega_1;
+        let lyapunov_dot_t118 = state.rot[1] * omega_0;
+        let lyapunov_dot_t119 = lyapunov_dot_t117 - lyapunov_dot_t118;
+        let lyapunov_dot_t120 = r_star_0 * lyapunov_dot_t119;
+        let lyapunov_dot_t121 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t122 = lyapunov_dot_t120 + lyapunov_dot_t121;
+        let lyapunov_dot_t123 = state.rot[3] * omega_1;
+        let lyapunov_dot_t124 = state.rot[4] * omega_0;
+        let lyapunov_dot_t125 = lyapunov_dot_t123 - lyapunov_dot_t124;
+        let lyapunov_dot_t126 = r_star_1 * lyapunov_dot_t125;
+        let lyapunov_dot_t127 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t128 = lyapunov_dot_t126 + lyapunov_dot_t127;
+        let lyapunov_dot_t129 = lyapunov_dot_t122 + lyapunov_dot_t128;
+        let lyapunov_dot_t130 = state.rot[6] * omega_1;
+        let lyapunov_dot_t131 = state.rot[7] * omega_0;
+        let lyapunov_dot_t132 = lyapunov_dot_t130 - lyapunov_dot_t131;
+        let lyapunov_dot_t133 = r_star_2 * lyapunov_dot_t132;
+        let lyapunov_dot_t134 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t135 = lyapunov_dot_t133 + lyapunov_dot_t134;
+        let lyapunov_dot_t136 = lyapunov_dot_t129 + lyapunov_dot_t135;
+        let lyapunov_dot_t137 = lyapunov_z * force_dot_t210;
+        let lyapunov_dot_t138 = e_v_0 * lyapunov_dot_t38;
+        let lyapunov_dot_t139 = params.k * lyapunov_dot_t138;
+        let lyapunov_dot_t140 = lyapunov_dot_t139 + lyapunov_dot_t137;
+        let lyapunov_dot_t141 = lyapunov_z_2 * force_dot_t232;
+        let lyapunov_dot_t142 = e_v_1 * lyapunov_dot_t77;
+        let lyapunov_dot_t143 = params.k * lyapunov_dot_t142;
+        let lyapunov_dot_t144 = lyapunov_dot_t143 + lyapunov_dot_t141;
+        let lyapunov_dot_t145 = lyapunov_dot_t140 + lyapunov_dot_t144;
+        let lyapunov_dot_t146 = lyapunov_z_3 * force_dot_t254;
+        let lyapunov_dot_t147 = e_v_2 * lyapunov_dot_t116;
+        let lyapunov_dot_t148 = params.k * lyapunov_dot_t147;
+        let lyapunov_dot_t149 = lyapunov_dot_t148 + lyapunov_dot_t146;
+        let lyapunov_dot_t150 = lyapunov_dot_t145 + lyapunov_dot_t149;
+        let lyapunov_dot_t151 = params.w * lyapunov_dot_t136;
+        let lyapunov_dot = lyapunov_dot_t150 - lyapunov_dot_t151;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = lyapunov_z * lyapunov_z;
+        let lyapunov_t6 = 0.5 * lyapunov_t5;
+        let lyapunov_t7 = params.k * sigma_int;
+        let lyapunov = lyapunov_t7 + lyapunov_t6;
+        let lyapunov_t8 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t9 = 0.5 * lyapunov_t8;
+        let lyapunov_t10 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t10 + lyapunov_t9;
         let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t6 = params.k * sigma_int;
-        let lyapunov_t7 = lyapunov_z * lyapunov_z;
-        let lyapunov_t8 = 0.5 * lyapunov_t7;
-        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t11 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t12 = 0.5 * lyapunov_t11;
+        let lyapunov_t13 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t13 + lyapunov_t12;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t9 = state.rot[2] * r_star_0;
-        let lyapunov_t10 = state.rot[5] * r_star_1;
-        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
-        let lyapunov_t12 = state.rot[8] * r_star_2;
-        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
-        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t14 = 1.0 - lyapunov_t4;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t117 = e_v_0 * lyapunov_dot_t77;
-        let lyapunov_dot_t118 = params.k * lyapunov_dot_t117;
-        let lyapunov_dot_t119 = lyapunov_z_2 * force_dot_t199;
-        let lyapunov_dot_t120 = lyapunov_dot_t118 + lyapunov_dot_t119;
-        let lyapunov_dot_t121 = e_v_1 * lyapunov_dot_t116;
-        let lyapunov_dot_t122 = params.k * lyapunov_dot_t121;
-        let lyapunov_dot_t123 = lyapunov_z_3 * force_dot_t234;
-        let lyapunov_dot_t124 = lyapunov_dot_t122 + lyapunov_dot_t123;
-        let lyapunov_dot_t125 = lyapunov_dot_t120 + lyapunov_dot_t124;
-        let lyapunov_dot_t126 = e_v_2 * lyapunov_dot_t38;
-        let lyapunov_dot_t127 = params.k * lyapunov_dot_t126;
-        let lyapunov_dot_t128 = lyapunov_z * force_dot_t164;
-        let lyapunov_dot_t129 = lyapunov_dot_t127 + lyapunov_dot_t128;
-        let lyapunov_dot_t130 = lyapunov_dot_t125 + lyapunov_dot_t129;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t131 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t132 = state.rot[1] * omega_0;
-        let lyapunov_dot_t133 = lyapunov_dot_t131 - lyapunov_dot_t132;
-        let lyapunov_dot_t134 = r_star_0 * lyapunov_dot_t133;
-        let lyapunov_dot_t135 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t136 = lyapunov_dot_t134 + lyapunov_dot_t135;
-        let lyapunov_dot_t137 = state.rot[3] * omega_1;
-        let lyapunov_dot_t138 = state.rot[4] * omega_0;
-        let lyapunov_dot_t139 = lyapunov_dot_t137 - lyapunov_dot_t138;
-        let lyapunov_dot_t140 = r_star_1 * lyapunov_dot_t139;
-        let lyapunov_dot_t141 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t142 = lyapunov_dot_t140 + lyapunov_dot_t141;
-        let lyapunov_dot_t143 = lyapunov_dot_t136 + lyapunov_dot_t142;
-        let lyapunov_dot_t144 = state.rot[6] * omega_1;
-        let lyapunov_dot_t145 = state.rot[7] * omega_0;
-        let lyapunov_dot_t146 = lyapunov_dot_t144 - lyapunov_dot_t145;
-        let lyapunov_dot_t147 = r_star_2 * lyapunov_dot_t146;
-        let lyapunov_dot_t148 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-        let lyapunov_dot_t150 = lyapunov_dot_t143 + lyapunov_dot_t149;
-        let lyapunov_dot_t151 = params.w * lyapunov_dot_t150;
-        let lyapunov_dot = lyapunov_dot_t130 - lyapunov_dot_t151;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -5173,10 +5173,10 @@ pub mod bounded_c3 {
             let (omega_1_excess_t22, u_d_omega_t15, force_dot_t9): (f32, f32, f32) = if e_v_2 < -1.0 {
                 let switch_29 = 1.0 + e_v_2;
                 let omega_1_excess_t9 = switch_29 * switch_29;
-                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
-                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
                 let u_d_omega_t5 = switch_29 * omega_1_excess_t9;
                 let u_d_omega_t6 = -0.16666667 * u_d_omega_t5;
+                let omega_1_excess_t10 = omega_1_excess_t9 * omega_1_excess_t9;
+                let omega_1_excess_t11 = -0.041666668 * omega_1_excess_t10;
                 let force_dot_t3 = -0.5 * omega_1_excess_t9;
                 (omega_1_excess_t11, u_d_omega_t6, force_dot_t3)
             } else {
@@ -5186,10 +5186,10 @@ pub mod bounded_c3 {
                     let (omega_1_excess_t20, u_d_omega_t13, force_dot_t7): (f32, f32, f32) = if e_v_2 <= 2.0 {
                         let switch_30 = e_v_2 - 1.0;
                         let omega_1_excess_t12 = switch_30 * switch_30;
-                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
-                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
                         let u_d_omega_t7 = switch_30 * omega_1_excess_t12;
                         let u_d_omega_t8 = 0.16666667 * u_d_omega_t7;
+                        let omega_1_excess_t13 = omega_1_excess_t12 * omega_1_excess_t12;
+                        let omega_1_excess_t14 = 0.041666668 * omega_1_excess_t13;
                         let force_dot_t4 = 0.5 * omega_1_excess_t12;
                         (omega_1_excess_t14, u_d_omega_t8, force_dot_t4)
                     } else {
@@ -5212,711 +5212,710 @@ pub mod bounded_c3 {
             };
             (omega_1_excess_t22, u_d_omega_t15, force_dot_t9)
         };
-        let u_d_omega = 1.0 + u_d_omega_t16;
-        let force_t0 = 1.0 / u_d_omega;
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t33, lyapunov_dot_t38): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
-            let sigma_int_t0 = -0.51785713 - e_p_2;
-            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
-        } else {
-            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
-                let rise_t0 = -0.5 - e_p_2;
-                let rise_t1 = 1.0 - rise_t0;
-                let rise_t2 = rise_t1 * rise_t1;
-                let rise_t3 = rise_t2 * rise_t2;
-                let rise_t4 = rise_t0 * rise_t0;
-                let rise_t5 = rise_t0 + rise_t4;
-                let rise_t6 = 0.5 + rise_t5;
-                let rise_t7 = rise_t3 * rise_t6;
-                let rise = 1.0 - rise_t7;
-                let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t2;
-                let u_d_sigma_t1 = rise_t6 * u_d_sigma_t0;
-                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
-                let u_d_sigma_t3 = -2.0 * rise_t0;
-                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
-                let u_d_sigma_t5 = rise_t3 * u_d_sigma_t4;
-                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = 0.5 * rise_t4;
-                let rise_int_t3 = rise_int_t1 + rise_int_t2;
-                let rise_int_t4 = rise_t4 * rise_t4;
-                let rise_int_t5 = rise_t0 * rise_int_t4;
-                let rise_int_t6 = -0.5 * rise_int_t5;
-                let rise_int_t7 = rise_int_t3 + rise_int_t6;
-                let rise_int_t8 = rise_t4 * rise_int_t4;
-                let rise_int_t9 = 0.5 * rise_int_t8;
-                let rise_int_t10 = rise_int_t7 + rise_int_t9;
-                let rise_int_t11 = rise_t0 * rise_t4;
-                let rise_int_t12 = rise_int_t4 * rise_int_t11;
-                let rise_int_t13 = -0.14285715 * rise_int_t12;
-                let rise_int = rise_int_t10 + rise_int_t13;
-                let force_dot_t11 = u_d_sigma_t0 * u_d_sigma_t4;
-                let force_dot_t12 = rise_t2 * rise_t6;
-                let force_dot_t13 = 3.0 * force_dot_t12;
-                let force_dot_t14 = force_dot_t11 + force_dot_t13;
-                let force_dot_t15 = 4.0 * force_dot_t14;
-                let force_dot_t16 = 4.0 * force_dot_t11;
-                let force_dot_t17 = 2.0 * rise_t3;
-                let force_dot_t18 = force_dot_t16 + force_dot_t17;
-                let force_dot_t19 = force_dot_t15 + force_dot_t18;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_t0 * rise_int_t11;
-                let lyapunov_dot_t2 = -4.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = lyapunov_dot_t2 - rise_int_t4;
-                let lyapunov_dot_t4 = -0.5 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t0 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -2.0 * rise_int_t5;
-                let lyapunov_dot_t7 = rise_t4 * rise_int_t11;
-                let lyapunov_dot_t8 = -4.0 * lyapunov_dot_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t6 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t9;
-                let lyapunov_dot_t11 = lyapunov_dot_t5 + lyapunov_dot_t10;
-                let lyapunov_dot_t12 = rise_int_t11 * rise_int_t11;
-                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = -3.0 * rise_int_t8;
-                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
-                let lyapunov_dot_t16 = -0.14285715 * lyapunov_dot_t15;
-                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
-                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t19, lyapunov_dot_t17)
-            } else {
-                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
-                    let sigma_int_t1 = e_p_2 * e_p_2;
-                    let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
-                } else {
-                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
-                        let switch_10 = e_p_2 - 0.5;
-                        let rise_t8 = 1.0 - switch_10;
-                        let rise_t9 = rise_t8 * rise_t8;
-                        let rise_t10 = rise_t9 * rise_t9;
-                        let rise_t11 = switch_10 * switch_10;
-                        let rise_t12 = switch_10 + rise_t11;
-                        let rise_t13 = 0.5 + rise_t12;
-                        let rise_t14 = rise_t10 * rise_t13;
-                        let rise_2 = 1.0 - rise_t14;
-                        let u_d_sigma_t7 = rise_t8 * rise_t9;
-                        let u_d_sigma_t8 = rise_t13 * u_d_sigma_t7;
-                        let u_d_sigma_t9 = -4.0 * u_d_sigma_t8;
-                        let u_d_sigma_t10 = 2.0 * switch_10;
-                        let u_d_sigma_t11 = 1.0 + u_d_sigma_t10;
-                        let u_d_sigma_t12 = rise_t10 * u_d_sigma_t11;
-                        let u_d_sigma_t13 = u_d_sigma_t9 + u_d_sigma_t12;
-                        let u_d_sigma_t14 = -u_d_sigma_t13;
-                        let rise_int_t14 = 0.5 * switch_10;
-                        let rise_int_t15 = 0.125 + rise_int_t14;
-                        let rise_int_t16 = 0.5 * rise_t11;
-                        let rise_int_t17 = rise_int_t15 + rise_int_t16;
-                        let rise_int_t18 = rise_t11 * rise_t11;
-                        let rise_int_t19 = switch_10 * rise_int_t18;
-                        let rise_int_t20 = -0.5 * rise_int_t19;
-                        let rise_int_t21 = rise_int_t17 + rise_int_t20;
-                        let rise_int_t22 = rise_t11 * rise_int_t18;
-                        let rise_int_t23 = 0.5 * rise_int_t22;
-                        let rise_int_t24 = rise_int_t21 + rise_int_t23;
-                        let rise_int_t25 = switch_10 * rise_t11;
-                        let rise_int_t26 = rise_int_t18 * rise_int_t25;
-                        let rise_int_t27 = -0.14285715 * rise_int_t26;
-                        let rise_int_2 = rise_int_t24 + rise_int_t27;
-                        let force_dot_t20 = u_d_sigma_t7 * u_d_sigma_t11;
-                        let force_dot_t21 = rise_t9 * rise_t13;
-                        let force_dot_t22 = -3.0 * force_dot_t21;
-                        let force_dot_t23 = force_dot_t20 + force_dot_t22;
-                        let force_dot_t24 = -4.0 * force_dot_t23;
-                        let force_dot_t25 = -4.0 * force_dot_t20;
-                        let force_dot_t26 = 2.0 * rise_t10;
-                        let force_dot_t27 = force_dot_t25 + force_dot_t26;
-                        let force_dot_t28 = force_dot_t24 + force_dot_t27;
-                        let force_dot_t29 = -force_dot_t28;
-                        let lyapunov_dot_t18 = switch_10 * rise_int_t25;
-                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
-                        let lyapunov_dot_t20 = rise_int_t18 + lyapunov_dot_t19;
-                        let lyapunov_dot_t21 = -0.5 * lyapunov_dot_t20;
-                        let lyapunov_dot_t22 = e_p_2 + lyapunov_dot_t21;
-                        let lyapunov_dot_t23 = 2.0 * rise_int_t19;
-                        let lyapunov_dot_t24 = rise_t11 * rise_int_t25;
-                        let lyapunov_dot_t25 = 4.0 * lyapunov_dot_t24;
-                        let lyapunov_dot_t26 = lyapunov_dot_t23 + lyapunov_dot_t25;
-                        let lyapunov_dot_t27 = 0.5 * lyapunov_dot_t26;
-                        let lyapunov_dot_t28 = lyapunov_dot_t22 + lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t25 * rise_int_t25;
-                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
-                        let lyapunov_dot_t31 = 3.0 * rise_int_t22;
-                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
-                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t29, lyapunov_dot_t34)
-                    } else {
-                        let sigma_int_t3 = e_p_2 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
-                    };
-                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t30, lyapunov_dot_t35)
-                };
-                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t31, lyapunov_dot_t36)
-            };
-            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t32, lyapunov_dot_t37)
-        };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
-        let psi_t1 = 1.0 / psi_t0;
-        let psi_t2 = omega_1_excess * psi_t1;
-        let psi_t3 = 1.0 + psi_t2;
-        let psi_t4 = 1.0 / psi_t3;
-        let psi: f32 = if psi_c0 {
-            1.0
-        } else {
-            psi_t4
-        };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let u_omega = e_v_2 + omega_1_excess;
-        let lyapunov_z = u_sigma + u_omega;
-        let (sigma, force_dot_t52): (f32, f32) = if lyapunov_z < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t3, force_dot_t51): (f32, f32) = if lyapunov_z < -0.5 {
-                let rise_t15 = -0.5 - lyapunov_z;
-                let rise_t16 = 1.0 - rise_t15;
-                let rise_t17 = rise_t16 * rise_t16;
-                let rise_t18 = rise_t17 * rise_t17;
-                let rise_t19 = rise_t15 * rise_t15;
-                let rise_t20 = rise_t15 + rise_t19;
-                let rise_t21 = 0.5 + rise_t20;
-                let rise_t22 = rise_t18 * rise_t21;
-                let rise_3 = 1.0 - rise_t22;
-                let sigma_t0 = -rise_3;
-                let force_dot_t34 = rise_t16 * rise_t17;
-                let force_dot_t35 = rise_t21 * force_dot_t34;
-                let force_dot_t36 = 4.0 * force_dot_t35;
-                let force_dot_t37 = -2.0 * rise_t15;
-                let force_dot_t38 = force_dot_t37 - 1.0;
-                let force_dot_t39 = rise_t18 * force_dot_t38;
-                let force_dot_t40 = force_dot_t36 + force_dot_t39;
-                (sigma_t0, force_dot_t40)
-            } else {
-                let (sigma_t2, force_dot_t50): (f32, f32) = if lyapunov_z <= 0.5 {
-                    (lyapunov_z, 1.0)
-                } else {
-                    let (sigma_t1, force_dot_t49): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let switch_34 = lyapunov_z - 0.5;
-                        let rise_t23 = 1.0 - switch_34;
-                        let rise_t24 = rise_t23 * rise_t23;
-                        let rise_t25 = rise_t24 * rise_t24;
-                        let rise_t26 = switch_34 * switch_34;
-                        let rise_t27 = switch_34 + rise_t26;
-                        let rise_t28 = 0.5 + rise_t27;
-                        let rise_t29 = rise_t25 * rise_t28;
-                        let rise_4 = 1.0 - rise_t29;
-                        let force_dot_t41 = rise_t23 * rise_t24;
-                        let force_dot_t42 = rise_t28 * force_dot_t41;
-                        let force_dot_t43 = -4.0 * force_dot_t42;
-                        let force_dot_t44 = 2.0 * switch_34;
-                        let force_dot_t45 = 1.0 + force_dot_t44;
-                        let force_dot_t46 = rise_t25 * force_dot_t45;
-                        let force_dot_t47 = force_dot_t43 + force_dot_t46;
-                        let force_dot_t48 = -force_dot_t47;
-                        (rise_4, force_dot_t48)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t1, force_dot_t49)
-                };
-                (sigma_t2, force_dot_t50)
-            };
-            (sigma_t3, force_dot_t51)
-        };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let omega_1_excess_t23 = e_v_0 * e_v_0;
-        let omega_1_excess_t24 = e_v_0 * omega_1_excess_t23;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let omega_1_excess_t23 = e_v_1 * e_v_1;
+        let omega_1_excess_t24 = e_v_1 * omega_1_excess_t23;
         let omega_1_excess_t25 = 4.0 * omega_1_excess_t24;
-        let omega_1_excess_t26 = 28.0 * e_v_0;
+        let omega_1_excess_t26 = 28.0 * e_v_1;
         let u_d_omega_t17 = 12.0 * omega_1_excess_t23;
-        let force_dot_t53 = 24.0 * e_v_0;
-        let (omega_1_excess_2, u_d_omega_t33, force_dot_t63): (f32, f32, f32) = if e_v_0 < -2.0 {
+        let force_dot_t11 = 24.0 * e_v_1;
+        let (omega_1_excess_2, u_d_omega_t33, force_dot_t21): (f32, f32, f32) = if e_v_1 < -2.0 {
             let omega_1_excess_t27 = 18.0 * omega_1_excess_t23;
             let omega_1_excess_t28 = omega_1_excess_t25 + omega_1_excess_t27;
             let omega_1_excess_t29 = omega_1_excess_t28 + omega_1_excess_t26;
             let omega_1_excess_t30 = 15.0 + omega_1_excess_t29;
             let omega_1_excess_t31 = 0.041666668 * omega_1_excess_t30;
-            let u_d_omega_t18 = 36.0 * e_v_0;
+            let u_d_omega_t18 = 36.0 * e_v_1;
             let u_d_omega_t19 = u_d_omega_t17 + u_d_omega_t18;
             let u_d_omega_t20 = 28.0 + u_d_omega_t19;
             let u_d_omega_t21 = 0.041666668 * u_d_omega_t20;
-            let force_dot_t54 = 36.0 + force_dot_t53;
-            let force_dot_t55 = 0.041666668 * force_dot_t54;
-            (omega_1_excess_t31, u_d_omega_t21, force_dot_t55)
+            let force_dot_t12 = 36.0 + force_dot_t11;
+            let force_dot_t13 = 0.041666668 * force_dot_t12;
+            (omega_1_excess_t31, u_d_omega_t21, force_dot_t13)
         } else {
-            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t62): (f32, f32, f32) = if e_v_0 < -1.0 {
-                let switch_13 = 1.0 + e_v_0;
-                let omega_1_excess_t32 = switch_13 * switch_13;
+            let (omega_1_excess_t45, u_d_omega_t32, force_dot_t20): (f32, f32, f32) = if e_v_1 < -1.0 {
+                let switch_21 = 1.0 + e_v_1;
+                let omega_1_excess_t32 = switch_21 * switch_21;
+                let u_d_omega_t22 = switch_21 * omega_1_excess_t32;
+                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
                 let omega_1_excess_t33 = omega_1_excess_t32 * omega_1_excess_t32;
                 let omega_1_excess_t34 = -0.041666668 * omega_1_excess_t33;
-                let u_d_omega_t22 = switch_13 * omega_1_excess_t32;
-                let u_d_omega_t23 = -0.16666667 * u_d_omega_t22;
-                let force_dot_t56 = -0.5 * omega_1_excess_t32;
-                (omega_1_excess_t34, u_d_omega_t23, force_dot_t56)
+                let force_dot_t14 = -0.5 * omega_1_excess_t32;
+                (omega_1_excess_t34, u_d_omega_t23, force_dot_t14)
             } else {
-                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t61): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                let (omega_1_excess_t44, u_d_omega_t31, force_dot_t19): (f32, f32, f32) = if e_v_1 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t60): (f32, f32, f32) = if e_v_0 <= 2.0 {
-                        let switch_14 = e_v_0 - 1.0;
-                        let omega_1_excess_t35 = switch_14 * switch_14;
+                    let (omega_1_excess_t43, u_d_omega_t30, force_dot_t18): (f32, f32, f32) = if e_v_1 <= 2.0 {
+                        let switch_22 = e_v_1 - 1.0;
+                        let omega_1_excess_t35 = switch_22 * switch_22;
+                        let u_d_omega_t24 = switch_22 * omega_1_excess_t35;
+                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
                         let omega_1_excess_t36 = omega_1_excess_t35 * omega_1_excess_t35;
                         let omega_1_excess_t37 = 0.041666668 * omega_1_excess_t36;
-                        let u_d_omega_t24 = switch_14 * omega_1_excess_t35;
-                        let u_d_omega_t25 = 0.16666667 * u_d_omega_t24;
-                        let force_dot_t57 = 0.5 * omega_1_excess_t35;
-                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t57)
+                        let force_dot_t15 = 0.5 * omega_1_excess_t35;
+                        (omega_1_excess_t37, u_d_omega_t25, force_dot_t15)
                     } else {
                         let omega_1_excess_t38 = -18.0 * omega_1_excess_t23;
                         let omega_1_excess_t39 = omega_1_excess_t25 + omega_1_excess_t38;
                         let omega_1_excess_t40 = omega_1_excess_t26 + omega_1_excess_t39;
                         let omega_1_excess_t41 = omega_1_excess_t40 - 15.0;
                         let omega_1_excess_t42 = 0.041666668 * omega_1_excess_t41;
-                        let u_d_omega_t26 = -36.0 * e_v_0;
+                        let u_d_omega_t26 = -36.0 * e_v_1;
                         let u_d_omega_t27 = u_d_omega_t17 + u_d_omega_t26;
                         let u_d_omega_t28 = 28.0 + u_d_omega_t27;
                         let u_d_omega_t29 = 0.041666668 * u_d_omega_t28;
-                        let force_dot_t58 = force_dot_t53 - 36.0;
-                        let force_dot_t59 = 0.041666668 * force_dot_t58;
-                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t59)
+                        let force_dot_t16 = force_dot_t11 - 36.0;
+                        let force_dot_t17 = 0.041666668 * force_dot_t16;
+                        (omega_1_excess_t42, u_d_omega_t29, force_dot_t17)
                     };
-                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t60)
+                    (omega_1_excess_t43, u_d_omega_t30, force_dot_t18)
                 };
-                (omega_1_excess_t44, u_d_omega_t31, force_dot_t61)
+                (omega_1_excess_t44, u_d_omega_t31, force_dot_t19)
             };
-            (omega_1_excess_t45, u_d_omega_t32, force_dot_t62)
+            (omega_1_excess_t45, u_d_omega_t32, force_dot_t20)
         };
-        let u_d_omega_2 = 1.0 + u_d_omega_t33;
-        let force_t9 = 1.0 / u_d_omega_2;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t86, lyapunov_dot_t77): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
-            let sigma_int_t7 = -0.51785713 - e_p_0;
-            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
-        } else {
-            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
-                let rise_t30 = -0.5 - e_p_0;
-                let rise_t31 = 1.0 - rise_t30;
-                let rise_t32 = rise_t31 * rise_t31;
-                let rise_t33 = rise_t32 * rise_t32;
-                let rise_t34 = rise_t30 * rise_t30;
-                let rise_t35 = rise_t30 + rise_t34;
-                let rise_t36 = 0.5 + rise_t35;
-                let rise_t37 = rise_t33 * rise_t36;
-                let rise_5 = 1.0 - rise_t37;
-                let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t18 = rise_t31 * rise_t32;
-                let u_d_sigma_t19 = rise_t36 * u_d_sigma_t18;
-                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
-                let u_d_sigma_t21 = -2.0 * rise_t30;
-                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
-                let u_d_sigma_t23 = rise_t33 * u_d_sigma_t22;
-                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
-                let rise_int_t28 = 0.5 * rise_t30;
-                let rise_int_t29 = 0.125 + rise_int_t28;
-                let rise_int_t30 = 0.5 * rise_t34;
-                let rise_int_t31 = rise_int_t29 + rise_int_t30;
-                let rise_int_t32 = rise_t34 * rise_t34;
-                let rise_int_t33 = rise_t30 * rise_int_t32;
-                let rise_int_t34 = -0.5 * rise_int_t33;
-                let rise_int_t35 = rise_int_t31 + rise_int_t34;
-                let rise_int_t36 = rise_t34 * rise_int_t32;
-                let rise_int_t37 = 0.5 * rise_int_t36;
-                let rise_int_t38 = rise_int_t35 + rise_int_t37;
-                let rise_int_t39 = rise_t30 * rise_t34;
-                let rise_int_t40 = rise_int_t32 * rise_int_t39;
-                let rise_int_t41 = -0.14285715 * rise_int_t40;
-                let rise_int_3 = rise_int_t38 + rise_int_t41;
-                let force_dot_t64 = u_d_sigma_t18 * u_d_sigma_t22;
-                let force_dot_t65 = rise_t32 * rise_t36;
-                let force_dot_t66 = 3.0 * force_dot_t65;
-                let force_dot_t67 = force_dot_t64 + force_dot_t66;
-                let force_dot_t68 = 4.0 * force_dot_t67;
-                let force_dot_t69 = 4.0 * force_dot_t64;
-                let force_dot_t70 = 2.0 * rise_t33;
-                let force_dot_t71 = force_dot_t69 + force_dot_t70;
-                let force_dot_t72 = force_dot_t68 + force_dot_t71;
-                let lyapunov_dot_t39 = -0.5 - rise_t30;
-                let lyapunov_dot_t40 = rise_t30 * rise_int_t39;
-                let lyapunov_dot_t41 = -4.0 * lyapunov_dot_t40;
-                let lyapunov_dot_t42 = lyapunov_dot_t41 - rise_int_t32;
-                let lyapunov_dot_t43 = -0.5 * lyapunov_dot_t42;
-                let lyapunov_dot_t44 = lyapunov_dot_t39 + lyapunov_dot_t43;
-                let lyapunov_dot_t45 = -2.0 * rise_int_t33;
-                let lyapunov_dot_t46 = rise_t34 * rise_int_t39;
-                let lyapunov_dot_t47 = -4.0 * lyapunov_dot_t46;
-                let lyapunov_dot_t48 = lyapunov_dot_t45 + lyapunov_dot_t47;
-                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t48;
-                let lyapunov_dot_t50 = lyapunov_dot_t44 + lyapunov_dot_t49;
-                let lyapunov_dot_t51 = rise_int_t39 * rise_int_t39;
-                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
-                let lyapunov_dot_t53 = -3.0 * rise_int_t36;
-                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
-                let lyapunov_dot_t55 = -0.14285715 * lyapunov_dot_t54;
-                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
-                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t72, lyapunov_dot_t56)
-            } else {
-                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
-                    let sigma_int_t8 = e_p_0 * e_p_0;
-                    let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
-                } else {
-                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let switch_2 = e_p_0 - 0.5;
-                        let rise_t38 = 1.0 - switch_2;
-                        let rise_t39 = rise_t38 * rise_t38;
-                        let rise_t40 = rise_t39 * rise_t39;
-                        let rise_t41 = switch_2 * switch_2;
-                        let rise_t42 = switch_2 + rise_t41;
-                        let rise_t43 = 0.5 + rise_t42;
-                        let rise_t44 = rise_t40 * rise_t43;
-                        let rise_6 = 1.0 - rise_t44;
-                        let u_d_sigma_t25 = rise_t38 * rise_t39;
-                        let u_d_sigma_t26 = rise_t43 * u_d_sigma_t25;
-                        let u_d_sigma_t27 = -4.0 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = 2.0 * switch_2;
-                        let u_d_sigma_t29 = 1.0 + u_d_sigma_t28;
-                        let u_d_sigma_t30 = rise_t40 * u_d_sigma_t29;
-                        let u_d_sigma_t31 = u_d_sigma_t27 + u_d_sigma_t30;
-                        let u_d_sigma_t32 = -u_d_sigma_t31;
-                        let rise_int_t42 = 0.5 * switch_2;
-                        let rise_int_t43 = 0.125 + rise_int_t42;
-                        let rise_int_t44 = 0.5 * rise_t41;
-                        let rise_int_t45 = rise_int_t43 + rise_int_t44;
-                        let rise_int_t46 = rise_t41 * rise_t41;
-                        let rise_int_t47 = switch_2 * rise_int_t46;
-                        let rise_int_t48 = -0.5 * rise_int_t47;
-                        let rise_int_t49 = rise_int_t45 + rise_int_t48;
-                        let rise_int_t50 = rise_t41 * rise_int_t46;
-                        let rise_int_t51 = 0.5 * rise_int_t50;
-                        let rise_int_t52 = rise_int_t49 + rise_int_t51;
-                        let rise_int_t53 = switch_2 * rise_t41;
-                        let rise_int_t54 = rise_int_t46 * rise_int_t53;
-                        let rise_int_t55 = -0.14285715 * rise_int_t54;
-                        let rise_int_4 = rise_int_t52 + rise_int_t55;
-                        let force_dot_t73 = u_d_sigma_t25 * u_d_sigma_t29;
-                        let force_dot_t74 = rise_t39 * rise_t43;
-                        let force_dot_t75 = -3.0 * force_dot_t74;
-                        let force_dot_t76 = force_dot_t73 + force_dot_t75;
-                        let force_dot_t77 = -4.0 * force_dot_t76;
-                        let force_dot_t78 = -4.0 * force_dot_t73;
-                        let force_dot_t79 = 2.0 * rise_t40;
-                        let force_dot_t80 = force_dot_t78 + force_dot_t79;
-                        let force_dot_t81 = force_dot_t77 + force_dot_t80;
-                        let force_dot_t82 = -force_dot_t81;
-                        let lyapunov_dot_t57 = switch_2 * rise_int_t53;
-                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
-                        let lyapunov_dot_t59 = rise_int_t46 + lyapunov_dot_t58;
-                        let lyapunov_dot_t60 = -0.5 * lyapunov_dot_t59;
-                        let lyapunov_dot_t61 = e_p_0 + lyapunov_dot_t60;
-                        let lyapunov_dot_t62 = 2.0 * rise_int_t47;
-                        let lyapunov_dot_t63 = rise_t41 * rise_int_t53;
-                        let lyapunov_dot_t64 = 4.0 * lyapunov_dot_t63;
-                        let lyapunov_dot_t65 = lyapunov_dot_t62 + lyapunov_dot_t64;
-                        let lyapunov_dot_t66 = 0.5 * lyapunov_dot_t65;
-                        let lyapunov_dot_t67 = lyapunov_dot_t61 + lyapunov_dot_t66;
-                        let lyapunov_dot_t68 = rise_int_t53 * rise_int_t53;
-                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
-                        let lyapunov_dot_t70 = 3.0 * rise_int_t50;
-                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
-                        let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
-                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
-                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t82, lyapunov_dot_t73)
-                    } else {
-                        let sigma_int_t10 = e_p_0 - 0.51785713;
-                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
-                    };
-                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t83, lyapunov_dot_t74)
-                };
-                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t84, lyapunov_dot_t75)
-            };
-            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t85, lyapunov_dot_t76)
-        };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
-        let psi_t6 = 1.0 / psi_t5;
-        let psi_t7 = omega_1_excess_2 * psi_t6;
-        let psi_t8 = 1.0 + psi_t7;
-        let psi_t9 = 1.0 / psi_t8;
-        let psi_2: f32 = if psi_c1 {
-            1.0
-        } else {
-            psi_t9
-        };
-        let force_t12 = params.k * psi_2;
-        let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
-        let u_omega_2 = e_v_0 + omega_1_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
-        let (sigma_2, force_dot_t105): (f32, f32) = if lyapunov_z_2 < -1.5 {
-            (-1.0, 0.0)
-        } else {
-            let (sigma_t7, force_dot_t104): (f32, f32) = if lyapunov_z_2 < -0.5 {
-                let rise_t45 = -0.5 - lyapunov_z_2;
-                let rise_t46 = 1.0 - rise_t45;
-                let rise_t47 = rise_t46 * rise_t46;
-                let rise_t48 = rise_t47 * rise_t47;
-                let rise_t49 = rise_t45 * rise_t45;
-                let rise_t50 = rise_t45 + rise_t49;
-                let rise_t51 = 0.5 + rise_t50;
-                let rise_t52 = rise_t48 * rise_t51;
-                let rise_7 = 1.0 - rise_t52;
-                let sigma_t4 = -rise_7;
-                let force_dot_t87 = rise_t46 * rise_t47;
-                let force_dot_t88 = rise_t51 * force_dot_t87;
-                let force_dot_t89 = 4.0 * force_dot_t88;
-                let force_dot_t90 = -2.0 * rise_t45;
-                let force_dot_t91 = force_dot_t90 - 1.0;
-                let force_dot_t92 = rise_t48 * force_dot_t91;
-                let force_dot_t93 = force_dot_t89 + force_dot_t92;
-                (sigma_t4, force_dot_t93)
-            } else {
-                let (sigma_t6, force_dot_t103): (f32, f32) = if lyapunov_z_2 <= 0.5 {
-                    (lyapunov_z_2, 1.0)
-                } else {
-                    let (sigma_t5, force_dot_t102): (f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let switch_18 = lyapunov_z_2 - 0.5;
-                        let rise_t53 = 1.0 - switch_18;
-                        let rise_t54 = rise_t53 * rise_t53;
-                        let rise_t55 = rise_t54 * rise_t54;
-                        let rise_t56 = switch_18 * switch_18;
-                        let rise_t57 = switch_18 + rise_t56;
-                        let rise_t58 = 0.5 + rise_t57;
-                        let rise_t59 = rise_t55 * rise_t58;
-                        let rise_8 = 1.0 - rise_t59;
-                        let force_dot_t94 = rise_t53 * rise_t54;
-                        let force_dot_t95 = rise_t58 * force_dot_t94;
-                        let force_dot_t96 = -4.0 * force_dot_t95;
-                        let force_dot_t97 = 2.0 * switch_18;
-                        let force_dot_t98 = 1.0 + force_dot_t97;
-                        let force_dot_t99 = rise_t55 * force_dot_t98;
-                        let force_dot_t100 = force_dot_t96 + force_dot_t99;
-                        let force_dot_t101 = -force_dot_t100;
-                        (rise_8, force_dot_t101)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    (sigma_t5, force_dot_t102)
-                };
-                (sigma_t6, force_dot_t103)
-            };
-            (sigma_t7, force_dot_t104)
-        };
-        let force_t15 = sigma_2 + force_t14;
-        let force_t16 = force_t15 + force_t11;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let omega_1_excess_t46 = e_v_1 * e_v_1;
-        let omega_1_excess_t47 = e_v_1 * omega_1_excess_t46;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let omega_1_excess_t46 = e_v_0 * e_v_0;
+        let omega_1_excess_t47 = e_v_0 * omega_1_excess_t46;
         let omega_1_excess_t48 = 4.0 * omega_1_excess_t47;
-        let omega_1_excess_t49 = 28.0 * e_v_1;
+        let omega_1_excess_t49 = 28.0 * e_v_0;
         let u_d_omega_t34 = 12.0 * omega_1_excess_t46;
-        let force_dot_t106 = 24.0 * e_v_1;
-        let (omega_1_excess_3, u_d_omega_t50, force_dot_t116): (f32, f32, f32) = if e_v_1 < -2.0 {
+        let force_dot_t22 = 24.0 * e_v_0;
+        let (omega_1_excess_3, u_d_omega_t50, force_dot_t32): (f32, f32, f32) = if e_v_0 < -2.0 {
             let omega_1_excess_t50 = 18.0 * omega_1_excess_t46;
             let omega_1_excess_t51 = omega_1_excess_t48 + omega_1_excess_t50;
             let omega_1_excess_t52 = omega_1_excess_t51 + omega_1_excess_t49;
             let omega_1_excess_t53 = 15.0 + omega_1_excess_t52;
             let omega_1_excess_t54 = 0.041666668 * omega_1_excess_t53;
-            let u_d_omega_t35 = 36.0 * e_v_1;
+            let u_d_omega_t35 = 36.0 * e_v_0;
             let u_d_omega_t36 = u_d_omega_t34 + u_d_omega_t35;
             let u_d_omega_t37 = 28.0 + u_d_omega_t36;
             let u_d_omega_t38 = 0.041666668 * u_d_omega_t37;
-            let force_dot_t107 = 36.0 + force_dot_t106;
-            let force_dot_t108 = 0.041666668 * force_dot_t107;
-            (omega_1_excess_t54, u_d_omega_t38, force_dot_t108)
+            let force_dot_t23 = 36.0 + force_dot_t22;
+            let force_dot_t24 = 0.041666668 * force_dot_t23;
+            (omega_1_excess_t54, u_d_omega_t38, force_dot_t24)
         } else {
-            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t115): (f32, f32, f32) = if e_v_1 < -1.0 {
-                let switch_21 = 1.0 + e_v_1;
-                let omega_1_excess_t55 = switch_21 * switch_21;
+            let (omega_1_excess_t68, u_d_omega_t49, force_dot_t31): (f32, f32, f32) = if e_v_0 < -1.0 {
+                let switch_13 = 1.0 + e_v_0;
+                let omega_1_excess_t55 = switch_13 * switch_13;
+                let u_d_omega_t39 = switch_13 * omega_1_excess_t55;
+                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
                 let omega_1_excess_t56 = omega_1_excess_t55 * omega_1_excess_t55;
                 let omega_1_excess_t57 = -0.041666668 * omega_1_excess_t56;
-                let u_d_omega_t39 = switch_21 * omega_1_excess_t55;
-                let u_d_omega_t40 = -0.16666667 * u_d_omega_t39;
-                let force_dot_t109 = -0.5 * omega_1_excess_t55;
-                (omega_1_excess_t57, u_d_omega_t40, force_dot_t109)
+                let force_dot_t25 = -0.5 * omega_1_excess_t55;
+                (omega_1_excess_t57, u_d_omega_t40, force_dot_t25)
             } else {
-                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t114): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                let (omega_1_excess_t67, u_d_omega_t48, force_dot_t30): (f32, f32, f32) = if e_v_0 <= 1.0 {
                     (0.0, 0.0, 0.0)
                 } else {
-                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t113): (f32, f32, f32) = if e_v_1 <= 2.0 {
-                        let switch_22 = e_v_1 - 1.0;
-                        let omega_1_excess_t58 = switch_22 * switch_22;
+                    let (omega_1_excess_t66, u_d_omega_t47, force_dot_t29): (f32, f32, f32) = if e_v_0 <= 2.0 {
+                        let switch_14 = e_v_0 - 1.0;
+                        let omega_1_excess_t58 = switch_14 * switch_14;
+                        let u_d_omega_t41 = switch_14 * omega_1_excess_t58;
+                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
                         let omega_1_excess_t59 = omega_1_excess_t58 * omega_1_excess_t58;
                         let omega_1_excess_t60 = 0.041666668 * omega_1_excess_t59;
-                        let u_d_omega_t41 = switch_22 * omega_1_excess_t58;
-                        let u_d_omega_t42 = 0.16666667 * u_d_omega_t41;
-                        let force_dot_t110 = 0.5 * omega_1_excess_t58;
-                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t110)
+                        let force_dot_t26 = 0.5 * omega_1_excess_t58;
+                        (omega_1_excess_t60, u_d_omega_t42, force_dot_t26)
                     } else {
                         let omega_1_excess_t61 = -18.0 * omega_1_excess_t46;
                         let omega_1_excess_t62 = omega_1_excess_t48 + omega_1_excess_t61;
                         let omega_1_excess_t63 = omega_1_excess_t49 + omega_1_excess_t62;
                         let omega_1_excess_t64 = omega_1_excess_t63 - 15.0;
                         let omega_1_excess_t65 = 0.041666668 * omega_1_excess_t64;
-                        let u_d_omega_t43 = -36.0 * e_v_1;
+                        let u_d_omega_t43 = -36.0 * e_v_0;
                         let u_d_omega_t44 = u_d_omega_t34 + u_d_omega_t43;
                         let u_d_omega_t45 = 28.0 + u_d_omega_t44;
                         let u_d_omega_t46 = 0.041666668 * u_d_omega_t45;
-                        let force_dot_t111 = force_dot_t106 - 36.0;
-                        let force_dot_t112 = 0.041666668 * force_dot_t111;
-                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t112)
+                        let force_dot_t27 = force_dot_t22 - 36.0;
+                        let force_dot_t28 = 0.041666668 * force_dot_t27;
+                        (omega_1_excess_t65, u_d_omega_t46, force_dot_t28)
                     };
-                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t113)
+                    (omega_1_excess_t66, u_d_omega_t47, force_dot_t29)
                 };
-                (omega_1_excess_t67, u_d_omega_t48, force_dot_t114)
+                (omega_1_excess_t67, u_d_omega_t48, force_dot_t30)
             };
-            (omega_1_excess_t68, u_d_omega_t49, force_dot_t115)
+            (omega_1_excess_t68, u_d_omega_t49, force_dot_t31)
         };
-        let u_d_omega_3 = 1.0 + u_d_omega_t50;
-        let force_t17 = 1.0 / u_d_omega_3;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t55, lyapunov_dot_t38): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.51785713 - e_p_0;
+            (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
+        } else {
+            let (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t54, lyapunov_dot_t37): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
+                let rise_t1 = rise_t0 * rise_t0;
+                let rise_int_t0 = rise_t0 * rise_t1;
+                let lyapunov_dot_t0 = rise_t1 * rise_int_t0;
+                let lyapunov_dot_t1 = -4.0 * lyapunov_dot_t0;
+                let rise_int_t1 = rise_t1 * rise_t1;
+                let rise_int_t2 = rise_t0 * rise_int_t1;
+                let lyapunov_dot_t2 = -2.0 * rise_int_t2;
+                let lyapunov_dot_t3 = lyapunov_dot_t2 + lyapunov_dot_t1;
+                let lyapunov_dot_t4 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t5 = -4.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = lyapunov_dot_t5 - rise_int_t1;
+                let lyapunov_dot_t7 = -0.5 * lyapunov_dot_t6;
+                let lyapunov_dot_t8 = -0.5 - rise_t0;
+                let lyapunov_dot_t9 = lyapunov_dot_t8 + lyapunov_dot_t7;
+                let lyapunov_dot_t10 = 0.5 * lyapunov_dot_t3;
+                let lyapunov_dot_t11 = lyapunov_dot_t9 + lyapunov_dot_t10;
+                let lyapunov_dot_t12 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t13 = -4.0 * lyapunov_dot_t12;
+                let rise_int_t3 = rise_t1 * rise_int_t1;
+                let lyapunov_dot_t14 = -3.0 * rise_int_t3;
+                let lyapunov_dot_t15 = lyapunov_dot_t13 + lyapunov_dot_t14;
+                let lyapunov_dot_t16 = -0.14285715 * lyapunov_dot_t15;
+                let lyapunov_dot_t17 = lyapunov_dot_t11 + lyapunov_dot_t16;
+                let rise_t2 = rise_t0 + rise_t1;
+                let rise_t3 = 0.5 + rise_t2;
+                let rise_t4 = 1.0 - rise_t0;
+                let rise_t5 = rise_t4 * rise_t4;
+                let u_d_sigma_t0 = rise_t4 * rise_t5;
+                let u_d_sigma_t1 = rise_t3 * u_d_sigma_t0;
+                let u_d_sigma_t2 = 4.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = -2.0 * rise_t0;
+                let u_d_sigma_t4 = u_d_sigma_t3 - 1.0;
+                let rise_t6 = rise_t5 * rise_t5;
+                let u_d_sigma_t5 = rise_t6 * u_d_sigma_t4;
+                let u_d_sigma_t6 = u_d_sigma_t2 + u_d_sigma_t5;
+                let rise_int_t4 = 0.5 * rise_t0;
+                let rise_int_t5 = 0.125 + rise_int_t4;
+                let rise_int_t6 = 0.5 * rise_t1;
+                let rise_int_t7 = rise_int_t5 + rise_int_t6;
+                let rise_int_t8 = -0.5 * rise_int_t2;
+                let rise_int_t9 = rise_int_t7 + rise_int_t8;
+                let rise_int_t10 = 0.5 * rise_int_t3;
+                let rise_int_t11 = rise_int_t9 + rise_int_t10;
+                let rise_int_t12 = rise_int_t1 * rise_int_t0;
+                let rise_int_t13 = -0.14285715 * rise_int_t12;
+                let rise_int = rise_int_t11 + rise_int_t13;
+                let force_dot_t33 = u_d_sigma_t0 * u_d_sigma_t4;
+                let force_dot_t34 = rise_t5 * rise_t3;
+                let force_dot_t35 = 3.0 * force_dot_t34;
+                let force_dot_t36 = force_dot_t33 + force_dot_t35;
+                let force_dot_t37 = 4.0 * force_dot_t33;
+                let force_dot_t38 = 2.0 * rise_t6;
+                let force_dot_t39 = force_dot_t37 + force_dot_t38;
+                let force_dot_t40 = 4.0 * force_dot_t36;
+                let force_dot_t41 = force_dot_t40 + force_dot_t39;
+                let rise_t7 = rise_t6 * rise_t3;
+                let rise = 1.0 - rise_t7;
+                let u_sigma_t0 = -rise;
+                (u_sigma_t0, u_d_sigma_t6, rise_int, force_dot_t41, lyapunov_dot_t17)
+            } else {
+                let (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t53, lyapunov_dot_t36): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
+                    let sigma_int_t2 = 0.5 * sigma_int_t1;
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
+                } else {
+                    let (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t52, lyapunov_dot_t35): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t8 = switch_2 * switch_2;
+                        let rise_int_t14 = switch_2 * rise_t8;
+                        let lyapunov_dot_t18 = rise_t8 * rise_int_t14;
+                        let lyapunov_dot_t19 = 4.0 * lyapunov_dot_t18;
+                        let rise_int_t15 = rise_t8 * rise_t8;
+                        let rise_int_t16 = switch_2 * rise_int_t15;
+                        let lyapunov_dot_t20 = 2.0 * rise_int_t16;
+                        let lyapunov_dot_t21 = lyapunov_dot_t20 + lyapunov_dot_t19;
+                        let lyapunov_dot_t22 = 0.5 * lyapunov_dot_t21;
+                        let lyapunov_dot_t23 = switch_2 * rise_int_t14;
+                        let lyapunov_dot_t24 = 4.0 * lyapunov_dot_t23;
+                        let lyapunov_dot_t25 = rise_int_t15 + lyapunov_dot_t24;
+                        let lyapunov_dot_t26 = -0.5 * lyapunov_dot_t25;
+                        let lyapunov_dot_t27 = e_p_0 + lyapunov_dot_t26;
+                        let lyapunov_dot_t28 = lyapunov_dot_t27 + lyapunov_dot_t22;
+                        let lyapunov_dot_t29 = rise_int_t14 * rise_int_t14;
+                        let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
+                        let rise_int_t17 = rise_t8 * rise_int_t15;
+                        let lyapunov_dot_t31 = 3.0 * rise_int_t17;
+                        let lyapunov_dot_t32 = lyapunov_dot_t30 + lyapunov_dot_t31;
+                        let lyapunov_dot_t33 = -0.14285715 * lyapunov_dot_t32;
+                        let lyapunov_dot_t34 = lyapunov_dot_t28 + lyapunov_dot_t33;
+                        let rise_int_t18 = 0.5 * switch_2;
+                        let rise_int_t19 = 0.125 + rise_int_t18;
+                        let rise_int_t20 = 0.5 * rise_t8;
+                        let rise_int_t21 = rise_int_t19 + rise_int_t20;
+                        let rise_int_t22 = -0.5 * rise_int_t16;
+                        let rise_int_t23 = rise_int_t21 + rise_int_t22;
+                        let rise_int_t24 = 0.5 * rise_int_t17;
+                        let rise_int_t25 = rise_int_t23 + rise_int_t24;
+                        let rise_int_t26 = rise_int_t15 * rise_int_t14;
+                        let rise_int_t27 = -0.14285715 * rise_int_t26;
+                        let rise_int_2 = rise_int_t25 + rise_int_t27;
+                        let rise_t9 = switch_2 + rise_t8;
+                        let rise_t10 = 0.5 + rise_t9;
+                        let rise_t11 = 1.0 - switch_2;
+                        let rise_t12 = rise_t11 * rise_t11;
+                        let force_dot_t42 = rise_t12 * rise_t10;
+                        let force_dot_t43 = -3.0 * force_dot_t42;
+                        let u_d_sigma_t7 = rise_t11 * rise_t12;
+                        let u_d_sigma_t8 = 2.0 * switch_2;
+                        let u_d_sigma_t9 = 1.0 + u_d_sigma_t8;
+                        let force_dot_t44 = u_d_sigma_t7 * u_d_sigma_t9;
+                        let force_dot_t45 = force_dot_t44 + force_dot_t43;
+                        let force_dot_t46 = -4.0 * force_dot_t44;
+                        let rise_t13 = rise_t12 * rise_t12;
+                        let force_dot_t47 = 2.0 * rise_t13;
+                        let force_dot_t48 = force_dot_t46 + force_dot_t47;
+                        let force_dot_t49 = -4.0 * force_dot_t45;
+                        let force_dot_t50 = force_dot_t49 + force_dot_t48;
+                        let u_d_sigma_t10 = rise_t10 * u_d_sigma_t7;
+                        let u_d_sigma_t11 = -4.0 * u_d_sigma_t10;
+                        let u_d_sigma_t12 = rise_t13 * u_d_sigma_t9;
+                        let u_d_sigma_t13 = u_d_sigma_t11 + u_d_sigma_t12;
+                        let rise_t14 = rise_t13 * rise_t10;
+                        let u_d_sigma_t14 = -u_d_sigma_t13;
+                        let force_dot_t51 = -force_dot_t50;
+                        let rise_2 = 1.0 - rise_t14;
+                        (rise_2, u_d_sigma_t14, rise_int_2, force_dot_t51, lyapunov_dot_t34)
+                    } else {
+                        let sigma_int_t3 = e_p_0 - 0.51785713;
+                        (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
+                    };
+                    (u_sigma_t1, u_d_sigma_t15, sigma_int_t4, force_dot_t52, lyapunov_dot_t35)
+                };
+                (u_sigma_t2, u_d_sigma_t16, sigma_int_t5, force_dot_t53, lyapunov_dot_t36)
+            };
+            (u_sigma_t3, u_d_sigma_t17, sigma_int_t6, force_dot_t54, lyapunov_dot_t37)
+        };
+        let u_omega = e_v_0 + omega_1_excess_3;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
+        let psi_t1 = 1.0 / psi_t0;
+        let psi_t2 = omega_1_excess_3 * psi_t1;
+        let psi_t3 = 1.0 + psi_t2;
+        let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
+        let psi: f32 = if psi_c0 {
+            1.0
+        } else {
+            psi_t4
+        };
+        let force_t0 = params.k * psi;
+        let u_d_omega = 1.0 + u_d_omega_t50;
+        let force_t1 = 1.0 / u_d_omega;
+        let force_t2 = u_sigma * force_t0;
+        let force_t3 = force_t2 * force_t1;
+        let (sigma, force_dot_t74): (f32, f32) = if lyapunov_z < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t3, force_dot_t73): (f32, f32) = if lyapunov_z < -0.5 {
+                let rise_t15 = -0.5 - lyapunov_z;
+                let rise_t16 = rise_t15 * rise_t15;
+                let rise_t17 = rise_t15 + rise_t16;
+                let rise_t18 = 0.5 + rise_t17;
+                let rise_t19 = 1.0 - rise_t15;
+                let rise_t20 = rise_t19 * rise_t19;
+                let force_dot_t56 = rise_t19 * rise_t20;
+                let force_dot_t57 = rise_t18 * force_dot_t56;
+                let force_dot_t58 = 4.0 * force_dot_t57;
+                let rise_t21 = rise_t20 * rise_t20;
+                let force_dot_t59 = -2.0 * rise_t15;
+                let force_dot_t60 = force_dot_t59 - 1.0;
+                let force_dot_t61 = rise_t21 * force_dot_t60;
+                let force_dot_t62 = force_dot_t58 + force_dot_t61;
+                let rise_t22 = rise_t21 * rise_t18;
+                let rise_3 = 1.0 - rise_t22;
+                let sigma_t0 = -rise_3;
+                (sigma_t0, force_dot_t62)
+            } else {
+                let (sigma_t2, force_dot_t72): (f32, f32) = if lyapunov_z <= 0.5 {
+                    (lyapunov_z, 1.0)
+                } else {
+                    let (sigma_t1, force_dot_t71): (f32, f32) = if lyapunov_z <= 1.5 {
+                        let switch_18 = lyapunov_z - 0.5;
+                        let rise_t23 = switch_18 * switch_18;
+                        let rise_t24 = switch_18 + rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let rise_t26 = 1.0 - switch_18;
+                        let rise_t27 = rise_t26 * rise_t26;
+                        let force_dot_t63 = rise_t26 * rise_t27;
+                        let force_dot_t64 = rise_t25 * force_dot_t63;
+                        let force_dot_t65 = -4.0 * force_dot_t64;
+                        let rise_t28 = rise_t27 * rise_t27;
+                        let force_dot_t66 = 2.0 * switch_18;
+                        let force_dot_t67 = 1.0 + force_dot_t66;
+                        let force_dot_t68 = rise_t28 * force_dot_t67;
+                        let force_dot_t69 = force_dot_t65 + force_dot_t68;
+                        let rise_t29 = rise_t28 * rise_t25;
+                        let force_dot_t70 = -force_dot_t69;
+                        let rise_4 = 1.0 - rise_t29;
+                        (rise_4, force_dot_t70)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t1, force_dot_t71)
+                };
+                (sigma_t2, force_dot_t72)
+            };
+            (sigma_t3, force_dot_t73)
+        };
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t1 * force_t5;
+        let force_t7 = force_t4 + force_t6;
         let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t139, lyapunov_dot_t116): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t14 = -0.51785713 - e_p_1;
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t97, lyapunov_dot_t77): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.51785713 - e_p_1;
+            (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
+        } else {
+            let (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t96, lyapunov_dot_t76): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t30 = -0.5 - e_p_1;
+                let rise_t31 = rise_t30 * rise_t30;
+                let rise_int_t28 = rise_t30 * rise_t31;
+                let lyapunov_dot_t39 = rise_t31 * rise_int_t28;
+                let lyapunov_dot_t40 = -4.0 * lyapunov_dot_t39;
+                let rise_int_t29 = rise_t31 * rise_t31;
+                let rise_int_t30 = rise_t30 * rise_int_t29;
+                let lyapunov_dot_t41 = -2.0 * rise_int_t30;
+                let lyapunov_dot_t42 = lyapunov_dot_t41 + lyapunov_dot_t40;
+                let lyapunov_dot_t43 = rise_t30 * rise_int_t28;
+                let lyapunov_dot_t44 = -4.0 * lyapunov_dot_t43;
+                let lyapunov_dot_t45 = lyapunov_dot_t44 - rise_int_t29;
+                let lyapunov_dot_t46 = -0.5 * lyapunov_dot_t45;
+                let lyapunov_dot_t47 = -0.5 - rise_t30;
+                let lyapunov_dot_t48 = lyapunov_dot_t47 + lyapunov_dot_t46;
+                let lyapunov_dot_t49 = 0.5 * lyapunov_dot_t42;
+                let lyapunov_dot_t50 = lyapunov_dot_t48 + lyapunov_dot_t49;
+                let lyapunov_dot_t51 = rise_int_t28 * rise_int_t28;
+                let lyapunov_dot_t52 = -4.0 * lyapunov_dot_t51;
+                let rise_int_t31 = rise_t31 * rise_int_t29;
+                let lyapunov_dot_t53 = -3.0 * rise_int_t31;
+                let lyapunov_dot_t54 = lyapunov_dot_t52 + lyapunov_dot_t53;
+                let lyapunov_dot_t55 = -0.14285715 * lyapunov_dot_t54;
+                let lyapunov_dot_t56 = lyapunov_dot_t50 + lyapunov_dot_t55;
+                let rise_t32 = rise_t30 + rise_t31;
+                let rise_t33 = 0.5 + rise_t32;
+                let rise_t34 = 1.0 - rise_t30;
+                let rise_t35 = rise_t34 * rise_t34;
+                let u_d_sigma_t18 = rise_t34 * rise_t35;
+                let u_d_sigma_t19 = rise_t33 * u_d_sigma_t18;
+                let u_d_sigma_t20 = 4.0 * u_d_sigma_t19;
+                let u_d_sigma_t21 = -2.0 * rise_t30;
+                let u_d_sigma_t22 = u_d_sigma_t21 - 1.0;
+                let rise_t36 = rise_t35 * rise_t35;
+                let u_d_sigma_t23 = rise_t36 * u_d_sigma_t22;
+                let u_d_sigma_t24 = u_d_sigma_t20 + u_d_sigma_t23;
+                let rise_int_t32 = 0.5 * rise_t30;
+                let rise_int_t33 = 0.125 + rise_int_t32;
+                let rise_int_t34 = 0.5 * rise_t31;
+                let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                let rise_int_t36 = -0.5 * rise_int_t30;
+                let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                let rise_int_t38 = 0.5 * rise_int_t31;
+                let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                let rise_int_t40 = rise_int_t29 * rise_int_t28;
+                let rise_int_t41 = -0.14285715 * rise_int_t40;
+                let rise_int_3 = rise_int_t39 + rise_int_t41;
+                let force_dot_t75 = u_d_sigma_t18 * u_d_sigma_t22;
+                let force_dot_t76 = rise_t35 * rise_t33;
+                let force_dot_t77 = 3.0 * force_dot_t76;
+                let force_dot_t78 = force_dot_t75 + force_dot_t77;
+                let force_dot_t79 = 4.0 * force_dot_t75;
+                let force_dot_t80 = 2.0 * rise_t36;
+                let force_dot_t81 = force_dot_t79 + force_dot_t80;
+                let force_dot_t82 = 4.0 * force_dot_t78;
+                let force_dot_t83 = force_dot_t82 + force_dot_t81;
+                let rise_t37 = rise_t36 * rise_t33;
+                let rise_5 = 1.0 - rise_t37;
+                let u_sigma_t4 = -rise_5;
+                (u_sigma_t4, u_d_sigma_t24, rise_int_3, force_dot_t83, lyapunov_dot_t56)
+            } else {
+                let (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t95, lyapunov_dot_t75): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
+                    let sigma_int_t9 = 0.5 * sigma_int_t8;
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
+                } else {
+                    let (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t94, lyapunov_dot_t74): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t38 = switch_6 * switch_6;
+                        let rise_int_t42 = switch_6 * rise_t38;
+                        let lyapunov_dot_t57 = rise_t38 * rise_int_t42;
+                        let lyapunov_dot_t58 = 4.0 * lyapunov_dot_t57;
+                        let rise_int_t43 = rise_t38 * rise_t38;
+                        let rise_int_t44 = switch_6 * rise_int_t43;
+                        let lyapunov_dot_t59 = 2.0 * rise_int_t44;
+                        let lyapunov_dot_t60 = lyapunov_dot_t59 + lyapunov_dot_t58;
+                        let lyapunov_dot_t61 = 0.5 * lyapunov_dot_t60;
+                        let lyapunov_dot_t62 = switch_6 * rise_int_t42;
+                        let lyapunov_dot_t63 = 4.0 * lyapunov_dot_t62;
+                        let lyapunov_dot_t64 = rise_int_t43 + lyapunov_dot_t63;
+                        let lyapunov_dot_t65 = -0.5 * lyapunov_dot_t64;
+                        let lyapunov_dot_t66 = e_p_1 + lyapunov_dot_t65;
+                        let lyapunov_dot_t67 = lyapunov_dot_t66 + lyapunov_dot_t61;
+                        let lyapunov_dot_t68 = rise_int_t42 * rise_int_t42;
+                        let lyapunov_dot_t69 = 4.0 * lyapunov_dot_t68;
+                        let rise_int_t45 = rise_t38 * rise_int_t43;
+                        let lyapunov_dot_t70 = 3.0 * rise_int_t45;
+                        let lyapunov_dot_t71 = lyapunov_dot_t69 + lyapunov_dot_t70;
+                        let lyapunov_dot_t72 = -0.14285715 * lyapunov_dot_t71;
+                        let lyapunov_dot_t73 = lyapunov_dot_t67 + lyapunov_dot_t72;
+                        let rise_int_t46 = 0.5 * switch_6;
+                        let rise_int_t47 = 0.125 + rise_int_t46;
+                        let rise_int_t48 = 0.5 * rise_t38;
+                        let rise_int_t49 = rise_int_t47 + rise_int_t48;
+                        let rise_int_t50 = -0.5 * rise_int_t44;
+                        let rise_int_t51 = rise_int_t49 + rise_int_t50;
+                        let rise_int_t52 = 0.5 * rise_int_t45;
+                        let rise_int_t53 = rise_int_t51 + rise_int_t52;
+                        let rise_int_t54 = rise_int_t43 * rise_int_t42;
+                        let rise_int_t55 = -0.14285715 * rise_int_t54;
+                        let rise_int_4 = rise_int_t53 + rise_int_t55;
+                        let rise_t39 = switch_6 + rise_t38;
+                        let rise_t40 = 0.5 + rise_t39;
+                        let rise_t41 = 1.0 - switch_6;
+                        let rise_t42 = rise_t41 * rise_t41;
+                        let force_dot_t84 = rise_t42 * rise_t40;
+                        let force_dot_t85 = -3.0 * force_dot_t84;
+                        let u_d_sigma_t25 = rise_t41 * rise_t42;
+                        let u_d_sigma_t26 = 2.0 * switch_6;
+                        let u_d_sigma_t27 = 1.0 + u_d_sigma_t26;
+                        let force_dot_t86 = u_d_sigma_t25 * u_d_sigma_t27;
+                        let force_dot_t87 = force_dot_t86 + force_dot_t85;
+                        let force_dot_t88 = -4.0 * force_dot_t86;
+                        let rise_t43 = rise_t42 * rise_t42;
+                        let force_dot_t89 = 2.0 * rise_t43;
+                        let force_dot_t90 = force_dot_t88 + force_dot_t89;
+                        let force_dot_t91 = -4.0 * force_dot_t87;
+                        let force_dot_t92 = force_dot_t91 + force_dot_t90;
+                        let u_d_sigma_t28 = rise_t40 * u_d_sigma_t25;
+                        let u_d_sigma_t29 = -4.0 * u_d_sigma_t28;
+                        let u_d_sigma_t30 = rise_t43 * u_d_sigma_t27;
+                        let u_d_sigma_t31 = u_d_sigma_t29 + u_d_sigma_t30;
+                        let rise_t44 = rise_t43 * rise_t40;
+                        let u_d_sigma_t32 = -u_d_sigma_t31;
+                        let force_dot_t93 = -force_dot_t92;
+                        let rise_6 = 1.0 - rise_t44;
+                        (rise_6, u_d_sigma_t32, rise_int_4, force_dot_t93, lyapunov_dot_t73)
+                    } else {
+                        let sigma_int_t10 = e_p_1 - 0.51785713;
+                        (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
+                    };
+                    (u_sigma_t5, u_d_sigma_t33, sigma_int_t11, force_dot_t94, lyapunov_dot_t74)
+                };
+                (u_sigma_t6, u_d_sigma_t34, sigma_int_t12, force_dot_t95, lyapunov_dot_t75)
+            };
+            (u_sigma_t7, u_d_sigma_t35, sigma_int_t13, force_dot_t96, lyapunov_dot_t76)
+        };
+        let u_omega_2 = e_v_1 + omega_1_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
+        let psi_t6 = 1.0 / psi_t5;
+        let psi_t7 = omega_1_excess_2 * psi_t6;
+        let psi_t8 = 1.0 + psi_t7;
+        let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
+        let psi_2: f32 = if psi_c1 {
+            1.0
+        } else {
+            psi_t9
+        };
+        let force_t8 = params.k * psi_2;
+        let u_d_omega_2 = 1.0 + u_d_omega_t33;
+        let force_t9 = 1.0 / u_d_omega_2;
+        let force_t10 = u_sigma_2 * force_t8;
+        let force_t11 = force_t10 * force_t9;
+        let (sigma_2, force_dot_t116): (f32, f32) = if lyapunov_z_2 < -1.5 {
+            (-1.0, 0.0)
+        } else {
+            let (sigma_t7, force_dot_t115): (f32, f32) = if lyapunov_z_2 < -0.5 {
+                let rise_t45 = -0.5 - lyapunov_z_2;
+                let rise_t46 = rise_t45 * rise_t45;
+                let rise_t47 = rise_t45 + rise_t46;
+                let rise_t48 = 0.5 + rise_t47;
+                let rise_t49 = 1.0 - rise_t45;
+                let rise_t50 = rise_t49 * rise_t49;
+                let force_dot_t98 = rise_t49 * rise_t50;
+                let force_dot_t99 = rise_t48 * force_dot_t98;
+                let force_dot_t100 = 4.0 * force_dot_t99;
+                let rise_t51 = rise_t50 * rise_t50;
+                let force_dot_t101 = -2.0 * rise_t45;
+                let force_dot_t102 = force_dot_t101 - 1.0;
+                let force_dot_t103 = rise_t51 * force_dot_t102;
+                let force_dot_t104 = force_dot_t100 + force_dot_t103;
+                let rise_t52 = rise_t51 * rise_t48;
+                let rise_7 = 1.0 - rise_t52;
+                let sigma_t4 = -rise_7;
+                (sigma_t4, force_dot_t104)
+            } else {
+                let (sigma_t6, force_dot_t114): (f32, f32) = if lyapunov_z_2 <= 0.5 {
+                    (lyapunov_z_2, 1.0)
+                } else {
+                    let (sigma_t5, force_dot_t113): (f32, f32) = if lyapunov_z_2 <= 1.5 {
+                        let switch_26 = lyapunov_z_2 - 0.5;
+                        let rise_t53 = switch_26 * switch_26;
+                        let rise_t54 = switch_26 + rise_t53;
+                        let rise_t55 = 0.5 + rise_t54;
+                        let rise_t56 = 1.0 - switch_26;
+                        let rise_t57 = rise_t56 * rise_t56;
+                        let force_dot_t105 = rise_t56 * rise_t57;
+                        let force_dot_t106 = rise_t55 * force_dot_t105;
+                        let force_dot_t107 = -4.0 * force_dot_t106;
+                        let rise_t58 = rise_t57 * rise_t57;
+                        let force_dot_t108 = 2.0 * switch_26;
+                        let force_dot_t109 = 1.0 + force_dot_t108;
+                        let force_dot_t110 = rise_t58 * force_dot_t109;
+                        let force_dot_t111 = force_dot_t107 + force_dot_t110;
+                        let rise_t59 = rise_t58 * rise_t55;
+                        let force_dot_t112 = -force_dot_t111;
+                        let rise_8 = 1.0 - rise_t59;
+                        (rise_8, force_dot_t112)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    (sigma_t5, force_dot_t113)
+                };
+                (sigma_t6, force_dot_t114)
+            };
+            (sigma_t7, force_dot_t115)
+        };
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t9 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t139, lyapunov_dot_t116): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+            let sigma_int_t14 = -0.51785713 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t60 = -0.5 - e_p_1;
-                let rise_t61 = 1.0 - rise_t60;
-                let rise_t62 = rise_t61 * rise_t61;
-                let rise_t63 = rise_t62 * rise_t62;
-                let rise_t64 = rise_t60 * rise_t60;
-                let rise_t65 = rise_t60 + rise_t64;
-                let rise_t66 = 0.5 + rise_t65;
-                let rise_t67 = rise_t63 * rise_t66;
-                let rise_9 = 1.0 - rise_t67;
-                let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t36 = rise_t61 * rise_t62;
-                let u_d_sigma_t37 = rise_t66 * u_d_sigma_t36;
-                let u_d_sigma_t38 = 4.0 * u_d_sigma_t37;
-                let u_d_sigma_t39 = -2.0 * rise_t60;
-                let u_d_sigma_t40 = u_d_sigma_t39 - 1.0;
-                let u_d_sigma_t41 = rise_t63 * u_d_sigma_t40;
-                let u_d_sigma_t42 = u_d_sigma_t38 + u_d_sigma_t41;
-                let rise_int_t56 = 0.5 * rise_t60;
-                let rise_int_t57 = 0.125 + rise_int_t56;
-                let rise_int_t58 = 0.5 * rise_t64;
-                let rise_int_t59 = rise_int_t57 + rise_int_t58;
-                let rise_int_t60 = rise_t64 * rise_t64;
-                let rise_int_t61 = rise_t60 * rise_int_t60;
-                let rise_int_t62 = -0.5 * rise_int_t61;
-                let rise_int_t63 = rise_int_t59 + rise_int_t62;
-                let rise_int_t64 = rise_t64 * rise_int_t60;
-                let rise_int_t65 = 0.5 * rise_int_t64;
-                let rise_int_t66 = rise_int_t63 + rise_int_t65;
-                let rise_int_t67 = rise_t60 * rise_t64;
-                let rise_int_t68 = rise_int_t60 * rise_int_t67;
-                let rise_int_t69 = -0.14285715 * rise_int_t68;
-                let rise_int_5 = rise_int_t66 + rise_int_t69;
-                let force_dot_t117 = u_d_sigma_t36 * u_d_sigma_t40;
-                let force_dot_t118 = rise_t62 * rise_t66;
-                let force_dot_t119 = 3.0 * force_dot_t118;
-                let force_dot_t120 = force_dot_t117 + force_dot_t119;
-                let force_dot_t121 = 4.0 * force_dot_t120;
-                let force_dot_t122 = 4.0 * force_dot_t117;
-                let force_dot_t123 = 2.0 * rise_t63;
-                let force_dot_t124 = force_dot_t122 + force_dot_t123;
-                let force_dot_t125 = force_dot_t121 + force_dot_t124;
-                let lyapunov_dot_t78 = -0.5 - rise_t60;
-                let lyapunov_dot_t79 = rise_t60 * rise_int_t67;
-                let lyapunov_dot_t80 = -4.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t80 - rise_int_t60;
-                let lyapunov_dot_t82 = -0.5 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t78 + lyapunov_dot_t82;
-                let lyapunov_dot_t84 = -2.0 * rise_int_t61;
-                let lyapunov_dot_t85 = rise_t64 * rise_int_t67;
-                let lyapunov_dot_t86 = -4.0 * lyapunov_dot_t85;
-                let lyapunov_dot_t87 = lyapunov_dot_t84 + lyapunov_dot_t86;
-                let lyapunov_dot_t88 = 0.5 * lyapunov_dot_t87;
-                let lyapunov_dot_t89 = lyapunov_dot_t83 + lyapunov_dot_t88;
-                let lyapunov_dot_t90 = rise_int_t67 * rise_int_t67;
+            let (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                let rise_t60 = -0.5 - e_p_2;
+                let rise_t61 = rise_t60 * rise_t60;
+                let rise_int_t56 = rise_t60 * rise_t61;
+                let lyapunov_dot_t78 = rise_t61 * rise_int_t56;
+                let lyapunov_dot_t79 = -4.0 * lyapunov_dot_t78;
+                let rise_int_t57 = rise_t61 * rise_t61;
+                let rise_int_t58 = rise_t60 * rise_int_t57;
+                let lyapunov_dot_t80 = -2.0 * rise_int_t58;
+                let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t79;
+                let lyapunov_dot_t82 = rise_t60 * rise_int_t56;
+                let lyapunov_dot_t83 = -4.0 * lyapunov_dot_t82;
+                let lyapunov_dot_t84 = lyapunov_dot_t83 - rise_int_t57;
+                let lyapunov_dot_t85 = -0.5 * lyapunov_dot_t84;
+                let lyapunov_dot_t86 = -0.5 - rise_t60;
+                let lyapunov_dot_t87 = lyapunov_dot_t86 + lyapunov_dot_t85;
+                let lyapunov_dot_t88 = 0.5 * lyapunov_dot_t81;
+                let lyapunov_dot_t89 = lyapunov_dot_t87 + lyapunov_dot_t88;
+                let lyapunov_dot_t90 = rise_int_t56 * rise_int_t56;
                 let lyapunov_dot_t91 = -4.0 * lyapunov_dot_t90;
-                let lyapunov_dot_t92 = -3.0 * rise_int_t64;
+                let rise_int_t59 = rise_t61 * rise_int_t57;
+                let lyapunov_dot_t92 = -3.0 * rise_int_t59;
                 let lyapunov_dot_t93 = lyapunov_dot_t91 + lyapunov_dot_t92;
                 let lyapunov_dot_t94 = -0.14285715 * lyapunov_dot_t93;
                 let lyapunov_dot_t95 = lyapunov_dot_t89 + lyapunov_dot_t94;
+                let rise_t62 = rise_t60 + rise_t61;
+                let rise_t63 = 0.5 + rise_t62;
+                let rise_t64 = 1.0 - rise_t60;
+                let rise_t65 = rise_t64 * rise_t64;
+                let u_d_sigma_t36 = rise_t64 * rise_t65;
+                let u_d_sigma_t37 = rise_t63 * u_d_sigma_t36;
+                let u_d_sigma_t38 = 4.0 * u_d_sigma_t37;
+                let u_d_sigma_t39 = -2.0 * rise_t60;
+                let u_d_sigma_t40 = u_d_sigma_t39 - 1.0;
+                let rise_t66 = rise_t65 * rise_t65;
+                let u_d_sigma_t41 = rise_t66 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t38 + u_d_sigma_t41;
+                let rise_int_t60 = 0.5 * rise_t60;
+                let rise_int_t61 = 0.125 + rise_int_t60;
+                let rise_int_t62 = 0.5 * rise_t61;
+                let rise_int_t63 = rise_int_t61 + rise_int_t62;
+                let rise_int_t64 = -0.5 * rise_int_t58;
+                let rise_int_t65 = rise_int_t63 + rise_int_t64;
+                let rise_int_t66 = 0.5 * rise_int_t59;
+                let rise_int_t67 = rise_int_t65 + rise_int_t66;
+                let rise_int_t68 = rise_int_t57 * rise_int_t56;
+                let rise_int_t69 = -0.14285715 * rise_int_t68;
+                let rise_int_5 = rise_int_t67 + rise_int_t69;
+                let force_dot_t117 = u_d_sigma_t36 * u_d_sigma_t40;
+                let force_dot_t118 = rise_t65 * rise_t63;
+                let force_dot_t119 = 3.0 * force_dot_t118;
+                let force_dot_t120 = force_dot_t117 + force_dot_t119;
+                let force_dot_t121 = 4.0 * force_dot_t117;
+                let force_dot_t122 = 2.0 * rise_t66;
+                let force_dot_t123 = force_dot_t121 + force_dot_t122;
+                let force_dot_t124 = 4.0 * force_dot_t120;
+                let force_dot_t125 = force_dot_t124 + force_dot_t123;
+                let rise_t67 = rise_t66 * rise_t63;
+                let rise_9 = 1.0 - rise_t67;
+                let u_sigma_t8 = -rise_9;
                 (u_sigma_t8, u_d_sigma_t42, rise_int_5, force_dot_t125, lyapunov_dot_t95)
             } else {
-                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
-                    let sigma_int_t15 = e_p_1 * e_p_1;
+                let (u_sigma_t10, u_d_sigma_t52, sigma_int_t19, force_dot_t137, lyapunov_dot_t114): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                    let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_2, 1.0, sigma_int_t16, 0.0, e_p_2)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t68 = 1.0 - switch_6;
-                        let rise_t69 = rise_t68 * rise_t68;
-                        let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = switch_6 * switch_6;
-                        let rise_t72 = switch_6 + rise_t71;
-                        let rise_t73 = 0.5 + rise_t72;
-                        let rise_t74 = rise_t70 * rise_t73;
-                        let rise_10 = 1.0 - rise_t74;
-                        let u_d_sigma_t43 = rise_t68 * rise_t69;
-                        let u_d_sigma_t44 = rise_t73 * u_d_sigma_t43;
-                        let u_d_sigma_t45 = -4.0 * u_d_sigma_t44;
-                        let u_d_sigma_t46 = 2.0 * switch_6;
-                        let u_d_sigma_t47 = 1.0 + u_d_sigma_t46;
-                        let u_d_sigma_t48 = rise_t70 * u_d_sigma_t47;
-                        let u_d_sigma_t49 = u_d_sigma_t45 + u_d_sigma_t48;
-                        let u_d_sigma_t50 = -u_d_sigma_t49;
-                        let rise_int_t70 = 0.5 * switch_6;
-                        let rise_int_t71 = 0.125 + rise_int_t70;
-                        let rise_int_t72 = 0.5 * rise_t71;
-                        let rise_int_t73 = rise_int_t71 + rise_int_t72;
-                        let rise_int_t74 = rise_t71 * rise_t71;
-                        let rise_int_t75 = switch_6 * rise_int_t74;
-                        let rise_int_t76 = -0.5 * rise_int_t75;
-                        let rise_int_t77 = rise_int_t73 + rise_int_t76;
-                        let rise_int_t78 = rise_t71 * rise_int_t74;
-                        let rise_int_t79 = 0.5 * rise_int_t78;
-                        let rise_int_t80 = rise_int_t77 + rise_int_t79;
-                        let rise_int_t81 = switch_6 * rise_t71;
-                        let rise_int_t82 = rise_int_t74 * rise_int_t81;
-                        let rise_int_t83 = -0.14285715 * rise_int_t82;
-                        let rise_int_6 = rise_int_t80 + rise_int_t83;
-                        let force_dot_t126 = u_d_sigma_t43 * u_d_sigma_t47;
-                        let force_dot_t127 = rise_t69 * rise_t73;
-                        let force_dot_t128 = -3.0 * force_dot_t127;
-                        let force_dot_t129 = force_dot_t126 + force_dot_t128;
-                        let force_dot_t130 = -4.0 * force_dot_t129;
-                        let force_dot_t131 = -4.0 * force_dot_t126;
-                        let force_dot_t132 = 2.0 * rise_t70;
-                        let force_dot_t133 = force_dot_t131 + force_dot_t132;
-                        let force_dot_t134 = force_dot_t130 + force_dot_t133;
-                        let force_dot_t135 = -force_dot_t134;
-                        let lyapunov_dot_t96 = switch_6 * rise_int_t81;
+                    let (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t68 = switch_10 * switch_10;
+                        let rise_int_t70 = switch_10 * rise_t68;
+                        let lyapunov_dot_t96 = rise_t68 * rise_int_t70;
                         let lyapunov_dot_t97 = 4.0 * lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = rise_int_t74 + lyapunov_dot_t97;
-                        let lyapunov_dot_t99 = -0.5 * lyapunov_dot_t98;
-                        let lyapunov_dot_t100 = e_p_1 + lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = 2.0 * rise_int_t75;
-                        let lyapunov_dot_t102 = rise_t71 * rise_int_t81;
-                        let lyapunov_dot_t103 = 4.0 * lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = lyapunov_dot_t101 + lyapunov_dot_t103;
-                        let lyapunov_dot_t105 = 0.5 * lyapunov_dot_t104;
-                        let lyapunov_dot_t106 = lyapunov_dot_t100 + lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = rise_int_t81 * rise_int_t81;
+                        let rise_int_t71 = rise_t68 * rise_t68;
+                        let rise_int_t72 = switch_10 * rise_int_t71;
+                        let lyapunov_dot_t98 = 2.0 * rise_int_t72;
+                        let lyapunov_dot_t99 = lyapunov_dot_t98 + lyapunov_dot_t97;
+                        let lyapunov_dot_t100 = 0.5 * lyapunov_dot_t99;
+                        let lyapunov_dot_t101 = switch_10 * rise_int_t70;
+                        let lyapunov_dot_t102 = 4.0 * lyapunov_dot_t101;
+                        let lyapunov_dot_t103 = rise_int_t71 + lyapunov_dot_t102;
+                        let lyapunov_dot_t104 = -0.5 * lyapunov_dot_t103;
+                        let lyapunov_dot_t105 = e_p_2 + lyapunov_dot_t104;
+                        let lyapunov_dot_t106 = lyapunov_dot_t105 + lyapunov_dot_t100;
+                        let lyapunov_dot_t107 = rise_int_t70 * rise_int_t70;
                         let lyapunov_dot_t108 = 4.0 * lyapunov_dot_t107;
-                        let lyapunov_dot_t109 = 3.0 * rise_int_t78;
+                        let rise_int_t73 = rise_t68 * rise_int_t71;
+                        let lyapunov_dot_t109 = 3.0 * rise_int_t73;
                         let lyapunov_dot_t110 = lyapunov_dot_t108 + lyapunov_dot_t109;
                         let lyapunov_dot_t111 = -0.14285715 * lyapunov_dot_t110;
                         let lyapunov_dot_t112 = lyapunov_dot_t106 + lyapunov_dot_t111;
+                        let rise_int_t74 = 0.5 * switch_10;
+                        let rise_int_t75 = 0.125 + rise_int_t74;
+                        let rise_int_t76 = 0.5 * rise_t68;
+                        let rise_int_t77 = rise_int_t75 + rise_int_t76;
+                        let rise_int_t78 = -0.5 * rise_int_t72;
+                        let rise_int_t79 = rise_int_t77 + rise_int_t78;
+                        let rise_int_t80 = 0.5 * rise_int_t73;
+                        let rise_int_t81 = rise_int_t79 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t71 * rise_int_t70;
+                        let rise_int_t83 = -0.14285715 * rise_int_t82;
+                        let rise_int_6 = rise_int_t81 + rise_int_t83;
+                        let rise_t69 = switch_10 + rise_t68;
+                        let rise_t70 = 0.5 + rise_t69;
+                        let rise_t71 = 1.0 - switch_10;
+                        let rise_t72 = rise_t71 * rise_t71;
+                        let force_dot_t126 = rise_t72 * rise_t70;
+                        let force_dot_t127 = -3.0 * force_dot_t126;
+                        let u_d_sigma_t43 = rise_t71 * rise_t72;
+                        let u_d_sigma_t44 = 2.0 * switch_10;
+                        let u_d_sigma_t45 = 1.0 + u_d_sigma_t44;
+                        let force_dot_t128 = u_d_sigma_t43 * u_d_sigma_t45;
+                        let force_dot_t129 = force_dot_t128 + force_dot_t127;
+                        let force_dot_t130 = -4.0 * force_dot_t128;
+                        let rise_t73 = rise_t72 * rise_t72;
+                        let force_dot_t131 = 2.0 * rise_t73;
+                        let force_dot_t132 = force_dot_t130 + force_dot_t131;
+                        let force_dot_t133 = -4.0 * force_dot_t129;
+                        let force_dot_t134 = force_dot_t133 + force_dot_t132;
+                        let u_d_sigma_t46 = rise_t70 * u_d_sigma_t43;
+                        let u_d_sigma_t47 = -4.0 * u_d_sigma_t46;
+                        let u_d_sigma_t48 = rise_t73 * u_d_sigma_t45;
+                        let u_d_sigma_t49 = u_d_sigma_t47 + u_d_sigma_t48;
+                        let rise_t74 = rise_t73 * rise_t70;
+                        let u_d_sigma_t50 = -u_d_sigma_t49;
+                        let force_dot_t135 = -force_dot_t134;
+                        let rise_10 = 1.0 - rise_t74;
                         (rise_10, u_d_sigma_t50, rise_int_6, force_dot_t135, lyapunov_dot_t112)
                     } else {
-                        let sigma_int_t17 = e_p_1 - 0.51785713;
+                        let sigma_int_t17 = e_p_2 - 0.51785713;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
                     (u_sigma_t9, u_d_sigma_t51, sigma_int_t18, force_dot_t136, lyapunov_dot_t113)
@@ -5925,68 +5924,68 @@ pub mod bounded_c3 {
             };
             (u_sigma_t11, u_d_sigma_t53, sigma_int_t20, force_dot_t138, lyapunov_dot_t115)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
+        let u_omega_3 = e_v_2 + omega_1_excess;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
         let psi_t11 = 1.0 / psi_t10;
-        let psi_t12 = omega_1_excess_3 * psi_t11;
+        let psi_t12 = omega_1_excess * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_3: f32 = if psi_c2 {
             1.0
         } else {
             psi_t14
         };
-        let force_t20 = params.k * psi_3;
-        let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
-        let u_omega_3 = e_v_1 + omega_1_excess_3;
-        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let force_t16 = params.k * psi_3;
+        let u_d_omega_3 = 1.0 + u_d_omega_t16;
+        let force_t17 = 1.0 / u_d_omega_3;
+        let force_t18 = u_sigma_3 * force_t16;
+        let force_t19 = force_t18 * force_t17;
         let (sigma_3, force_dot_t158): (f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0)
         } else {
             let (sigma_t11, force_dot_t157): (f32, f32) = if lyapunov_z_3 < -0.5 {
                 let rise_t75 = -0.5 - lyapunov_z_3;
-                let rise_t76 = 1.0 - rise_t75;
-                let rise_t77 = rise_t76 * rise_t76;
-                let rise_t78 = rise_t77 * rise_t77;
-                let rise_t79 = rise_t75 * rise_t75;
-                let rise_t80 = rise_t75 + rise_t79;
-                let rise_t81 = 0.5 + rise_t80;
-                let rise_t82 = rise_t78 * rise_t81;
-                let rise_11 = 1.0 - rise_t82;
-                let sigma_t8 = -rise_11;
-                let force_dot_t140 = rise_t76 * rise_t77;
-                let force_dot_t141 = rise_t81 * force_dot_t140;
+                let rise_t76 = rise_t75 * rise_t75;
+                let rise_t77 = rise_t75 + rise_t76;
+                let rise_t78 = 0.5 + rise_t77;
+                let rise_t79 = 1.0 - rise_t75;
+                let rise_t80 = rise_t79 * rise_t79;
+                let force_dot_t140 = rise_t79 * rise_t80;
+                let force_dot_t141 = rise_t78 * force_dot_t140;
                 let force_dot_t142 = 4.0 * force_dot_t141;
+                let rise_t81 = rise_t80 * rise_t80;
                 let force_dot_t143 = -2.0 * rise_t75;
                 let force_dot_t144 = force_dot_t143 - 1.0;
-                let force_dot_t145 = rise_t78 * force_dot_t144;
+                let force_dot_t145 = rise_t81 * force_dot_t144;
                 let force_dot_t146 = force_dot_t142 + force_dot_t145;
+                let rise_t82 = rise_t81 * rise_t78;
+                let rise_11 = 1.0 - rise_t82;
+                let sigma_t8 = -rise_11;
                 (sigma_t8, force_dot_t146)
             } else {
                 let (sigma_t10, force_dot_t156): (f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t155): (f32, f32) = if lyapunov_z_3 <= 1.5 {
-                        let switch_26 = lyapunov_z_3 - 0.5;
-                        let rise_t83 = 1.0 - switch_26;
-                        let rise_t84 = rise_t83 * rise_t83;
-                        let rise_t85 = rise_t84 * rise_t84;
-                        let rise_t86 = switch_26 * switch_26;
-                        let rise_t87 = switch_26 + rise_t86;
-                        let rise_t88 = 0.5 + rise_t87;
-                        let rise_t89 = rise_t85 * rise_t88;
-                        let rise_12 = 1.0 - rise_t89;
-                        let force_dot_t147 = rise_t83 * rise_t84;
-                        let force_dot_t148 = rise_t88 * force_dot_t147;
+                        let switch_34 = lyapunov_z_3 - 0.5;
+                        let rise_t83 = switch_34 * switch_34;
+                        let rise_t84 = switch_34 + rise_t83;
+                        let rise_t85 = 0.5 + rise_t84;
+                        let rise_t86 = 1.0 - switch_34;
+                        let rise_t87 = rise_t86 * rise_t86;
+                        let force_dot_t147 = rise_t86 * rise_t87;
+                        let force_dot_t148 = rise_t85 * force_dot_t147;
                         let force_dot_t149 = -4.0 * force_dot_t148;
-                        let force_dot_t150 = 2.0 * switch_26;
+                        let rise_t88 = rise_t87 * rise_t87;
+                        let force_dot_t150 = 2.0 * switch_34;
                         let force_dot_t151 = 1.0 + force_dot_t150;
-                        let force_dot_t152 = rise_t85 * force_dot_t151;
+                        let force_dot_t152 = rise_t88 * force_dot_t151;
                         let force_dot_t153 = force_dot_t149 + force_dot_t152;
+                        let rise_t89 = rise_t88 * rise_t85;
                         let force_dot_t154 = -force_dot_t153;
+                        let rise_12 = 1.0 - rise_t89;
                         (rise_12, force_dot_t154)
                     } else {
                         (1.0, 0.0)
@@ -5997,300 +5996,301 @@ pub mod bounded_c3 {
             };
             (sigma_t11, force_dot_t157)
         };
-        let force_t23 = sigma_3 + force_t22;
-        let force_t24 = force_t23 + force_t19;
-        let force_1 = p_star[2][1] - force_t24;
-        let r_star_t1 = force_1 * force_1;
-        let r_star_t2 = r_star_t0 + r_star_t1;
-        let r_star_t3 = force_2 * force_2;
-        let r_star_t4 = r_star_t2 + r_star_t3;
-        let r_star_t5 = libm::sqrtf(r_star_t4);
-        let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
+        let force_t20 = sigma_3 + force_t19;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t17 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
         let thrust_t3 = state.rot[8] * force_2;
         let thrust = thrust_t2 + thrust_t3;
         let force_dot_t159 = state.rot[8] * thrust;
         let force_dot_t160 = force_dot_t159 - params.g;
         let force_dot_t161 = force_dot_t160 - p_star[2][2];
         let force_dot_t162 = u_d_omega_t16 * force_dot_t161;
-        let force_dot_t163 = force_dot_t161 + force_dot_t162;
-        let force_dot_t164 = force_t1 + force_dot_t163;
-        let force_dot_t165 = force_dot_t52 * force_dot_t164;
-        let force_dot_t166 = force_t3 * force_t1;
-        let force_dot_t176: f32 = if psi_c0 {
+        let force_dot_t172: f32 = if psi_c2 {
             0.0
         } else {
-            let force_dot_t167 = psi_t4 * psi_t4;
-            let force_dot_t168 = psi_t1 * force_dot_t162;
-            let force_dot_t169 = psi_t1 * psi_t1;
-            let force_dot_t170 = force_t1 + force_dot_t161;
-            let force_dot_t171 = force_dot_t169 * force_dot_t170;
-            let force_dot_t172 = omega_1_excess * force_dot_t171;
-            let force_dot_t173 = force_dot_t168 - force_dot_t172;
-            let force_dot_t174 = force_dot_t167 * force_dot_t173;
-            let force_dot_t175 = -force_dot_t174;
-            force_dot_t175
+            let force_dot_t163 = psi_t11 * psi_t11;
+            let force_dot_t164 = force_t21 + force_dot_t161;
+            let force_dot_t165 = force_dot_t163 * force_dot_t164;
+            let force_dot_t166 = omega_1_excess * force_dot_t165;
+            let force_dot_t167 = psi_t11 * force_dot_t162;
+            let force_dot_t168 = force_dot_t167 - force_dot_t166;
+            let force_dot_t169 = psi_t14 * psi_t14;
+            let force_dot_t170 = force_dot_t169 * force_dot_t168;
+            let force_dot_t171 = -force_dot_t170;
+            force_dot_t171
         };
-        let force_dot_t177 = params.k * force_dot_t176;
-        let force_dot_t178 = u_sigma * force_dot_t177;
-        let force_dot_t179 = force_dot_t166 + force_dot_t178;
-        let force_dot_t180 = force_t0 * force_dot_t179;
-        let force_dot_t181 = force_t0 * force_t0;
-        let force_dot_t182 = force_dot_t10 * force_dot_t161;
-        let force_dot_t183 = force_dot_t181 * force_dot_t182;
-        let force_dot_t184 = force_t4 * force_dot_t183;
-        let force_dot_t185 = force_dot_t180 - force_dot_t184;
-        let force_dot_t186 = force_dot_t165 + force_dot_t185;
-        let force_dot_t187 = force_t1 * force_dot_t183;
-        let force_dot_t188 = e_v_2 * force_dot_t33;
-        let force_dot_t189 = e_v_2 * force_dot_t188;
-        let force_dot_t190 = u_d_sigma * force_dot_t161;
-        let force_dot_t191 = force_dot_t189 + force_dot_t190;
-        let force_dot_t192 = force_t0 * force_dot_t191;
-        let force_dot_t193 = force_dot_t192 - force_dot_t187;
-        let force_dot_t194 = force_dot_t186 + force_dot_t193;
-        let force_dot_2 = p_star[3][2] - force_dot_t194;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t195 = state.rot[2] * thrust;
-        let force_dot_t196 = force_dot_t195 - p_star[2][0];
-        let force_dot_t197 = u_d_omega_t33 * force_dot_t196;
-        let force_dot_t198 = force_dot_t196 + force_dot_t197;
-        let force_dot_t199 = force_t10 + force_dot_t198;
-        let force_dot_t200 = force_dot_t105 * force_dot_t199;
-        let force_dot_t201 = force_t12 * force_t10;
-        let force_dot_t211: f32 = if psi_c1 {
+        let force_dot_t173 = state.rot[5] * thrust;
+        let force_dot_t174 = force_dot_t173 - p_star[2][1];
+        let force_dot_t175 = u_d_omega_t33 * force_dot_t174;
+        let force_dot_t185: f32 = if psi_c1 {
             0.0
         } else {
-            let force_dot_t202 = psi_t9 * psi_t9;
-            let force_dot_t203 = psi_t6 * force_dot_t197;
-            let force_dot_t204 = psi_t6 * psi_t6;
-            let force_dot_t205 = force_t10 + force_dot_t196;
-            let force_dot_t206 = force_dot_t204 * force_dot_t205;
-            let force_dot_t207 = omega_1_excess_2 * force_dot_t206;
-            let force_dot_t208 = force_dot_t203 - force_dot_t207;
-            let force_dot_t209 = force_dot_t202 * force_dot_t208;
-            let force_dot_t210 = -force_dot_t209;
-            force_dot_t210
+            let force_dot_t176 = psi_t6 * psi_t6;
+            let force_dot_t177 = force_t13 + force_dot_t174;
+            let force_dot_t178 = force_dot_t176 * force_dot_t177;
+            let force_dot_t179 = omega_1_excess_2 * force_dot_t178;
+            let force_dot_t180 = psi_t6 * force_dot_t175;
+            let force_dot_t181 = force_dot_t180 - force_dot_t179;
+            let force_dot_t182 = psi_t9 * psi_t9;
+            let force_dot_t183 = force_dot_t182 * force_dot_t181;
+            let force_dot_t184 = -force_dot_t183;
+            force_dot_t184
         };
-        let force_dot_t212 = params.k * force_dot_t211;
-        let force_dot_t213 = u_sigma_2 * force_dot_t212;
-        let force_dot_t214 = force_dot_t201 + force_dot_t213;
-        let force_dot_t215 = force_t9 * force_dot_t214;
-        let force_dot_t216 = force_t9 * force_t9;
-        let force_dot_t217 = force_dot_t63 * force_dot_t196;
-        let force_dot_t218 = force_dot_t216 * force_dot_t217;
-        let force_dot_t219 = force_t13 * force_dot_t218;
-        let force_dot_t220 = force_dot_t215 - force_dot_t219;
-        let force_dot_t221 = force_dot_t200 + force_dot_t220;
-        let force_dot_t222 = force_t10 * force_dot_t218;
-        let force_dot_t223 = e_v_0 * force_dot_t86;
-        let force_dot_t224 = e_v_0 * force_dot_t223;
-        let force_dot_t225 = u_d_sigma_2 * force_dot_t196;
-        let force_dot_t226 = force_dot_t224 + force_dot_t225;
-        let force_dot_t227 = force_t9 * force_dot_t226;
-        let force_dot_t228 = force_dot_t227 - force_dot_t222;
-        let force_dot_t229 = force_dot_t221 + force_dot_t228;
-        let force_dot_0 = p_star[3][0] - force_dot_t229;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t230 = state.rot[5] * thrust;
-        let force_dot_t231 = force_dot_t230 - p_star[2][1];
-        let force_dot_t232 = u_d_omega_t50 * force_dot_t231;
-        let force_dot_t233 = force_dot_t231 + force_dot_t232;
-        let force_dot_t234 = force_t18 + force_dot_t233;
-        let force_dot_t235 = force_dot_t158 * force_dot_t234;
-        let force_dot_t236 = force_t20 * force_t18;
-        let force_dot_t246: f32 = if psi_c2 {
+        let force_dot_t186 = state.rot[2] * thrust;
+        let force_dot_t187 = force_dot_t186 - p_star[2][0];
+        let force_dot_t188 = u_d_omega_t50 * force_dot_t187;
+        let force_dot_t198: f32 = if psi_c0 {
             0.0
         } else {
-            let force_dot_t237 = psi_t14 * psi_t14;
-            let force_dot_t238 = psi_t11 * force_dot_t232;
-            let force_dot_t239 = psi_t11 * psi_t11;
-            let force_dot_t240 = force_t18 + force_dot_t231;
-            let force_dot_t241 = force_dot_t239 * force_dot_t240;
-            let force_dot_t242 = omega_1_excess_3 * force_dot_t241;
-            let force_dot_t243 = force_dot_t238 - force_dot_t242;
-            let force_dot_t244 = force_dot_t237 * force_dot_t243;
-            let force_dot_t245 = -force_dot_t244;
-            force_dot_t245
+            let force_dot_t189 = psi_t1 * psi_t1;
+            let force_dot_t190 = force_t5 + force_dot_t187;
+            let force_dot_t191 = force_dot_t189 * force_dot_t190;
+            let force_dot_t192 = omega_1_excess_3 * force_dot_t191;
+            let force_dot_t193 = psi_t1 * force_dot_t188;
+            let force_dot_t194 = force_dot_t193 - force_dot_t192;
+            let force_dot_t195 = psi_t4 * psi_t4;
+            let force_dot_t196 = force_dot_t195 * force_dot_t194;
+            let force_dot_t197 = -force_dot_t196;
+            force_dot_t197
         };
-        let force_dot_t247 = params.k * force_dot_t246;
-        let force_dot_t248 = u_sigma_3 * force_dot_t247;
-        let force_dot_t249 = force_dot_t236 + force_dot_t248;
-        let force_dot_t250 = force_t17 * force_dot_t249;
-        let force_dot_t251 = force_t17 * force_t17;
-        let force_dot_t252 = force_dot_t116 * force_dot_t231;
-        let force_dot_t253 = force_dot_t251 * force_dot_t252;
-        let force_dot_t254 = force_t21 * force_dot_t253;
-        let force_dot_t255 = force_dot_t250 - force_dot_t254;
-        let force_dot_t256 = force_dot_t235 + force_dot_t255;
-        let force_dot_t257 = force_t18 * force_dot_t253;
-        let force_dot_t258 = e_v_1 * force_dot_t139;
-        let force_dot_t259 = e_v_1 * force_dot_t258;
-        let force_dot_t260 = u_d_sigma_3 * force_dot_t231;
-        let force_dot_t261 = force_dot_t259 + force_dot_t260;
+        let force_dot_t199 = params.k * force_dot_t198;
+        let force_dot_t200 = u_sigma * force_dot_t199;
+        let force_dot_t201 = force_t0 * force_t5;
+        let force_dot_t202 = force_dot_t201 + force_dot_t200;
+        let force_dot_t203 = force_dot_t32 * force_dot_t187;
+        let force_dot_t204 = force_t1 * force_t1;
+        let force_dot_t205 = force_dot_t204 * force_dot_t203;
+        let force_dot_t206 = force_t1 * force_dot_t202;
+        let force_dot_t207 = force_t2 * force_dot_t205;
+        let force_dot_t208 = force_dot_t206 - force_dot_t207;
+        let force_dot_t209 = force_dot_t187 + force_dot_t188;
+        let force_dot_t210 = force_t5 + force_dot_t209;
+        let force_dot_t211 = force_dot_t74 * force_dot_t210;
+        let force_dot_t212 = force_dot_t211 + force_dot_t208;
+        let force_dot_t213 = force_t5 * force_dot_t205;
+        let force_dot_t214 = u_d_sigma * force_dot_t187;
+        let force_dot_t215 = e_v_0 * force_dot_t55;
+        let force_dot_t216 = e_v_0 * force_dot_t215;
+        let force_dot_t217 = force_dot_t216 + force_dot_t214;
+        let force_dot_t218 = force_t1 * force_dot_t217;
+        let force_dot_t219 = force_dot_t218 - force_dot_t213;
+        let force_dot_t220 = force_dot_t212 + force_dot_t219;
+        let force_dot_t221 = params.k * force_dot_t185;
+        let force_dot_t222 = u_sigma_2 * force_dot_t221;
+        let force_dot_t223 = force_t8 * force_t13;
+        let force_dot_t224 = force_dot_t223 + force_dot_t222;
+        let force_dot_t225 = force_dot_t21 * force_dot_t174;
+        let force_dot_t226 = force_t9 * force_t9;
+        let force_dot_t227 = force_dot_t226 * force_dot_t225;
+        let force_dot_t228 = force_t9 * force_dot_t224;
+        let force_dot_t229 = force_t10 * force_dot_t227;
+        let force_dot_t230 = force_dot_t228 - force_dot_t229;
+        let force_dot_t231 = force_dot_t174 + force_dot_t175;
+        let force_dot_t232 = force_t13 + force_dot_t231;
+        let force_dot_t233 = force_dot_t116 * force_dot_t232;
+        let force_dot_t234 = force_dot_t233 + force_dot_t230;
+        let force_dot_t235 = force_t13 * force_dot_t227;
+        let force_dot_t236 = u_d_sigma_2 * force_dot_t174;
+        let force_dot_t237 = e_v_1 * force_dot_t97;
+        let force_dot_t238 = e_v_1 * force_dot_t237;
+        let force_dot_t239 = force_dot_t238 + force_dot_t236;
+        let force_dot_t240 = force_t9 * force_dot_t239;
+        let force_dot_t241 = force_dot_t240 - force_dot_t235;
+        let force_dot_t242 = force_dot_t234 + force_dot_t241;
+        let force_dot_1 = p_star[3][1] - force_dot_t242;
+        let force_dot_0 = p_star[3][0] - force_dot_t220;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t243 = params.k * force_dot_t172;
+        let force_dot_t244 = u_sigma_3 * force_dot_t243;
+        let force_dot_t245 = force_t16 * force_t21;
+        let force_dot_t246 = force_dot_t245 + force_dot_t244;
+        let force_dot_t247 = force_dot_t10 * force_dot_t161;
+        let force_dot_t248 = force_t17 * force_t17;
+        let force_dot_t249 = force_dot_t248 * force_dot_t247;
+        let force_dot_t250 = force_t17 * force_dot_t246;
+        let force_dot_t251 = force_t18 * force_dot_t249;
+        let force_dot_t252 = force_dot_t250 - force_dot_t251;
+        let force_dot_t253 = force_dot_t161 + force_dot_t162;
+        let force_dot_t254 = force_t21 + force_dot_t253;
+        let force_dot_t255 = force_dot_t158 * force_dot_t254;
+        let force_dot_t256 = force_dot_t255 + force_dot_t252;
+        let force_dot_t257 = force_t21 * force_dot_t249;
+        let force_dot_t258 = u_d_sigma_3 * force_dot_t161;
+        let force_dot_t259 = e_v_2 * force_dot_t139;
+        let force_dot_t260 = e_v_2 * force_dot_t259;
+        let force_dot_t261 = force_dot_t260 + force_dot_t258;
         let force_dot_t262 = force_t17 * force_dot_t261;
         let force_dot_t263 = force_dot_t262 - force_dot_t257;
         let force_dot_t264 = force_dot_t256 + force_dot_t263;
-        let force_dot_1 = p_star[3][1] - force_dot_t264;
-        let r_star_dot_t3 = force_1 * force_dot_1;
+        let force_dot_2 = p_star[3][2] - force_dot_t264;
+        let r_star_dot_t3 = force_2 * force_dot_2;
         let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_t0 = force_0 * force_0;
+        let r_star_t1 = force_1 * force_1;
+        let r_star_t2 = r_star_t0 + r_star_t1;
+        let r_star_t3 = force_2 * force_2;
+        let r_star_t4 = r_star_t2 + r_star_t3;
+        let r_star_t5 = libm::sqrtf(r_star_t4);
+        let r_star_t6 = 1.0 / r_star_t5;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t23 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t24 = omega_t23 - omega_t22;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t40 = omega_t39 - omega_t38;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = params.k * sigma_int_2;
-        let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let lyapunov_t3 = params.k * sigma_int_3;
-        let lyapunov_t4 = lyapunov_z_3 * lyapunov_z_3;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t117 = state.rot[0] * omega_1;
+        let lyapunov_dot_t118 = state.rot[1] * omega_0;
+        let lyapunov_dot_t119 = lyapunov_dot_t117 - lyapunov_dot_t118;
+        let lyapunov_dot_t120 = r_star_0 * lyapunov_dot_t119;
+        let lyapunov_dot_t121 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t122 = lyapunov_dot_t120 + lyapunov_dot_t121;
+        let lyapunov_dot_t123 = state.rot[3] * omega_1;
+        let lyapunov_dot_t124 = state.rot[4] * omega_0;
+        let lyapunov_dot_t125 = lyapunov_dot_t123 - lyapunov_dot_t124;
+        let lyapunov_dot_t126 = r_star_1 * lyapunov_dot_t125;
+        let lyapunov_dot_t127 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t128 = lyapunov_dot_t126 + lyapunov_dot_t127;
+        let lyapunov_dot_t129 = lyapunov_dot_t122 + lyapunov_dot_t128;
+        let lyapunov_dot_t130 = state.rot[6] * omega_1;
+        let lyapunov_dot_t131 = state.rot[7] * omega_0;
+        let lyapunov_dot_t132 = lyapunov_dot_t130 - lyapunov_dot_t131;
+        let lyapunov_dot_t133 = r_star_2 * lyapunov_dot_t132;
+        let lyapunov_dot_t134 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t135 = lyapunov_dot_t133 + lyapunov_dot_t134;
+        let lyapunov_dot_t136 = lyapunov_dot_t129 + lyapunov_dot_t135;
+        let lyapunov_dot_t137 = lyapunov_z * force_dot_t210;
+        let lyapunov_dot_t138 = e_v_0 * lyapunov_dot_t38;
+        let lyapunov_dot_t139 = params.k * lyapunov_dot_t138;
+        let lyapunov_dot_t140 = lyapunov_dot_t139 + lyapunov_dot_t137;
+        let lyapunov_dot_t141 = lyapunov_z_2 * force_dot_t232;
+        let lyapunov_dot_t142 = e_v_1 * lyapunov_dot_t77;
+        let lyapunov_dot_t143 = params.k * lyapunov_dot_t142;
+        let lyapunov_dot_t144 = lyapunov_dot_t143 + lyapunov_dot_t141;
+        let lyapunov_dot_t145 = lyapunov_dot_t140 + lyapunov_dot_t144;
+        let lyapunov_dot_t146 = lyapunov_z_3 * force_dot_t254;
+        let lyapunov_dot_t147 = e_v_2 * lyapunov_dot_t116;
+        let lyapunov_dot_t148 = params.k * lyapunov_dot_t147;
+        let lyapunov_dot_t149 = lyapunov_dot_t148 + lyapunov_dot_t146;
+        let lyapunov_dot_t150 = lyapunov_dot_t145 + lyapunov_dot_t149;
+        let lyapunov_dot_t151 = params.w * lyapunov_dot_t136;
+        let lyapunov_dot = lyapunov_dot_t150 - lyapunov_dot_t151;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = lyapunov_z * lyapunov_z;
+        let lyapunov_t6 = 0.5 * lyapunov_t5;
+        let lyapunov_t7 = params.k * sigma_int;
+        let lyapunov = lyapunov_t7 + lyapunov_t6;
+        let lyapunov_t8 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t9 = 0.5 * lyapunov_t8;
+        let lyapunov_t10 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t10 + lyapunov_t9;
         let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t6 = params.k * sigma_int;
-        let lyapunov_t7 = lyapunov_z * lyapunov_z;
-        let lyapunov_t8 = 0.5 * lyapunov_t7;
-        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t11 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t12 = 0.5 * lyapunov_t11;
+        let lyapunov_t13 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t13 + lyapunov_t12;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t9 = state.rot[2] * r_star_0;
-        let lyapunov_t10 = state.rot[5] * r_star_1;
-        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
-        let lyapunov_t12 = state.rot[8] * r_star_2;
-        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
-        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t14 = 1.0 - lyapunov_t4;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t117 = e_v_0 * lyapunov_dot_t77;
-        let lyapunov_dot_t118 = params.k * lyapunov_dot_t117;
-        let lyapunov_dot_t119 = lyapunov_z_2 * force_dot_t199;
-        let lyapunov_dot_t120 = lyapunov_dot_t118 + lyapunov_dot_t119;
-        let lyapunov_dot_t121 = e_v_1 * lyapunov_dot_t116;
-        let lyapunov_dot_t122 = params.k * lyapunov_dot_t121;
-        let lyapunov_dot_t123 = lyapunov_z_3 * force_dot_t234;
-        let lyapunov_dot_t124 = lyapunov_dot_t122 + lyapunov_dot_t123;
-        let lyapunov_dot_t125 = lyapunov_dot_t120 + lyapunov_dot_t124;
-        let lyapunov_dot_t126 = e_v_2 * lyapunov_dot_t38;
-        let lyapunov_dot_t127 = params.k * lyapunov_dot_t126;
-        let lyapunov_dot_t128 = lyapunov_z * force_dot_t164;
-        let lyapunov_dot_t129 = lyapunov_dot_t127 + lyapunov_dot_t128;
-        let lyapunov_dot_t130 = lyapunov_dot_t125 + lyapunov_dot_t129;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t131 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t132 = state.rot[1] * omega_0;
-        let lyapunov_dot_t133 = lyapunov_dot_t131 - lyapunov_dot_t132;
-        let lyapunov_dot_t134 = r_star_0 * lyapunov_dot_t133;
-        let lyapunov_dot_t135 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t136 = lyapunov_dot_t134 + lyapunov_dot_t135;
-        let lyapunov_dot_t137 = state.rot[3] * omega_1;
-        let lyapunov_dot_t138 = state.rot[4] * omega_0;
-        let lyapunov_dot_t139 = lyapunov_dot_t137 - lyapunov_dot_t138;
-        let lyapunov_dot_t140 = r_star_1 * lyapunov_dot_t139;
-        let lyapunov_dot_t141 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t142 = lyapunov_dot_t140 + lyapunov_dot_t141;
-        let lyapunov_dot_t143 = lyapunov_dot_t136 + lyapunov_dot_t142;
-        let lyapunov_dot_t144 = state.rot[6] * omega_1;
-        let lyapunov_dot_t145 = state.rot[7] * omega_0;
-        let lyapunov_dot_t146 = lyapunov_dot_t144 - lyapunov_dot_t145;
-        let lyapunov_dot_t147 = r_star_2 * lyapunov_dot_t146;
-        let lyapunov_dot_t148 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-        let lyapunov_dot_t150 = lyapunov_dot_t143 + lyapunov_dot_t149;
-        let lyapunov_dot_t151 = params.w * lyapunov_dot_t150;
-        let lyapunov_dot = lyapunov_dot_t130 - lyapunov_dot_t151;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -6318,307 +6318,305 @@ pub mod bounded_c5 {
         state: &State<f64>,
         p_star: &[[f64; 3]; 4],
     ) -> Outputs<f64> {
-        let e_v_2 = state.v[2] - p_star[1][2];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f64, f64, f64) = if e_v_2 < -1.0 {
-            let switch_24 = 1.0 + e_v_2;
-            let omega_5_excess_t0 = switch_24 * switch_24;
-            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
-            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
-            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_24 * omega_5_excess_t1;
-            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
-            let u_d_omega_t2 = switch_24 * omega_5_excess_t0;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
-            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
-            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
-            let force_dot_t0 = switch_24 * u_d_omega_t2;
-            let force_dot_t1 = 4.0 * force_dot_t0;
-            let force_dot_t2 = omega_5_excess_t1 + force_dot_t1;
-            let force_dot_t3 = 2.0 * force_dot_t2;
-            let force_dot_t4 = 2.0 * force_dot_t0;
-            let force_dot_t5 = 3.0 * omega_5_excess_t1;
-            let force_dot_t6 = force_dot_t4 + force_dot_t5;
-            let force_dot_t7 = 4.0 * force_dot_t6;
-            let force_dot_t8 = force_dot_t3 + force_dot_t7;
-            let force_dot_t9 = -0.001388888888888889 * force_dot_t8;
-            (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
-        } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f64, f64, f64) = if e_v_2 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_25 = e_v_2 - 1.0;
-                let omega_5_excess_t4 = switch_25 * switch_25;
-                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
-                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
-                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_25 * omega_5_excess_t5;
-                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
-                let u_d_omega_t9 = switch_25 * omega_5_excess_t4;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
-                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
-                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
-                let force_dot_t10 = switch_25 * u_d_omega_t9;
-                let force_dot_t11 = 4.0 * force_dot_t10;
-                let force_dot_t12 = omega_5_excess_t5 + force_dot_t11;
-                let force_dot_t13 = 2.0 * force_dot_t12;
-                let force_dot_t14 = 2.0 * force_dot_t10;
-                let force_dot_t15 = 3.0 * omega_5_excess_t5;
-                let force_dot_t16 = force_dot_t14 + force_dot_t15;
-                let force_dot_t17 = 4.0 * force_dot_t16;
-                let force_dot_t18 = force_dot_t13 + force_dot_t17;
-                let force_dot_t19 = 0.001388888888888889 * force_dot_t18;
-                (omega_5_excess_t7, u_d_omega_t13, force_dot_t19)
-            };
-            (omega_5_excess_t8, u_d_omega_t14, force_dot_t20)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t68, lyapunov_dot_t56): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
-            let sigma_int_t0 = -0.5113636363636364 - e_p_2;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46, lyapunov_dot_t56): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5113636363636364 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
-                let rise_t0 = -0.5 - e_p_2;
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let force_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t1 = 2.0 * force_dot_t0;
                 let rise_t3 = rise_t2 * rise_t2;
+                let force_dot_t2 = 3.0 * rise_t3;
+                let force_dot_t3 = force_dot_t1 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t0;
+                let force_dot_t5 = rise_t3 + force_dot_t4;
+                let force_dot_t6 = 2.0 * force_dot_t5;
+                let force_dot_t7 = 4.0 * force_dot_t3;
+                let force_dot_t8 = force_dot_t6 + force_dot_t7;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
                 let rise_t4 = rise_t2 * rise_t3;
                 let rise_t5 = 7.0 * rise_t0;
                 let rise_t6 = 7.0 + rise_t5;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let force_dot_t9 = 14.0 * rise_t0;
+                let force_dot_t10 = force_dot_t9 - u_d_sigma_t7;
+                let force_dot_t11 = force_dot_t10 - u_d_sigma_t7;
                 let rise_t7 = rise_t0 * rise_t6;
                 let rise_t8 = 4.5 + rise_t7;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let force_dot_t12 = rise_t0 * force_dot_t11;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t9;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t9;
+                let force_dot_t15 = rise_t4 * force_dot_t14;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
                 let rise_t9 = rise_t0 * rise_t8;
                 let rise_t10 = 2.0 + rise_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let force_dot_t16 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t17 = force_dot_t16 + force_dot_t15;
                 let rise_t11 = rise_t0 * rise_t10;
                 let rise_t12 = 0.5 + rise_t11;
+                let force_dot_t18 = rise_t12 * force_dot_t8;
+                let force_dot_t19 = force_dot_t16 + force_dot_t18;
+                let force_dot_t20 = force_dot_t19 + force_dot_t17;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = rise_t0 * rise_t0;
+                let rise_int_t1 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t0 = rise_int_t0 * rise_int_t1;
+                let lyapunov_dot_t1 = -3.0 * lyapunov_dot_t0;
+                let rise_int_t2 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t2 = rise_int_t2 * rise_int_t2;
+                let lyapunov_dot_t3 = -4.0 * lyapunov_dot_t2;
+                let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
+                let lyapunov_dot_t5 = -3.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -0.5 - rise_t0;
+                let lyapunov_dot_t7 = lyapunov_dot_t6 + lyapunov_dot_t5;
+                let rise_int_t3 = rise_int_t2 * rise_int_t1;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t3;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t3;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let rise_int_t4 = rise_int_t1 * rise_int_t1;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t4;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = rise_int_t0 * rise_int_t3;
+                let lyapunov_dot_t16 = -8.0 * lyapunov_dot_t15;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let lyapunov_dot_t17 = -2.0 * rise_int_t5;
+                let lyapunov_dot_t18 = lyapunov_dot_t17 + lyapunov_dot_t16;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = rise_int_t2 * rise_int_t3;
+                let lyapunov_dot_t22 = -8.0 * lyapunov_dot_t21;
+                let rise_int_t6 = rise_int_t0 * rise_int_t4;
+                let lyapunov_dot_t23 = -3.0 * rise_int_t6;
+                let lyapunov_dot_t24 = lyapunov_dot_t23 + lyapunov_dot_t22;
+                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                let rise_int_t7 = 0.5 * rise_t0;
+                let rise_int_t8 = 0.125 + rise_int_t7;
+                let rise_int_t9 = 0.5 * rise_int_t0;
+                let rise_int_t10 = rise_int_t8 + rise_int_t9;
+                let rise_int_t11 = -3.0 * rise_int_t3;
+                let rise_int_t12 = rise_int_t10 + rise_int_t11;
+                let rise_int_t13 = 7.5 * rise_int_t4;
+                let rise_int_t14 = rise_int_t12 + rise_int_t13;
+                let rise_int_t15 = -7.5 * rise_int_t5;
+                let rise_int_t16 = rise_int_t14 + rise_int_t15;
+                let rise_int_t17 = 3.5 * rise_int_t6;
+                let rise_int_t18 = rise_int_t16 + rise_int_t17;
+                let rise_int_t19 = rise_int_t2 * rise_int_t4;
+                let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
                 let rise_t13 = rise_t4 * rise_t12;
                 let rise = 1.0 - rise_t13;
                 let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t3;
-                let u_d_sigma_t1 = 2.0 * u_d_sigma_t0;
-                let u_d_sigma_t2 = rise_t1 * rise_t2;
-                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t2;
-                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = u_d_sigma_t1 + u_d_sigma_t4;
-                let u_d_sigma_t6 = rise_t12 * u_d_sigma_t5;
-                let u_d_sigma_t7 = -7.0 * rise_t0;
-                let u_d_sigma_t8 = u_d_sigma_t7 - rise_t6;
-                let u_d_sigma_t9 = rise_t0 * u_d_sigma_t8;
-                let u_d_sigma_t10 = u_d_sigma_t9 - rise_t8;
-                let u_d_sigma_t11 = rise_t0 * u_d_sigma_t10;
-                let u_d_sigma_t12 = u_d_sigma_t11 - rise_t10;
-                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t12;
-                let u_d_sigma_t14 = u_d_sigma_t6 + u_d_sigma_t13;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = rise_t0 * rise_t0;
-                let rise_int_t3 = 0.5 * rise_int_t2;
-                let rise_int_t4 = rise_int_t1 + rise_int_t3;
-                let rise_int_t5 = rise_t0 * rise_int_t2;
-                let rise_int_t6 = rise_int_t2 * rise_int_t2;
-                let rise_int_t7 = rise_int_t5 * rise_int_t6;
-                let rise_int_t8 = -3.0 * rise_int_t7;
-                let rise_int_t9 = rise_int_t4 + rise_int_t8;
-                let rise_int_t10 = rise_int_t6 * rise_int_t6;
-                let rise_int_t11 = 7.5 * rise_int_t10;
-                let rise_int_t12 = rise_int_t9 + rise_int_t11;
-                let rise_int_t13 = rise_t0 * rise_int_t10;
-                let rise_int_t14 = -7.5 * rise_int_t13;
-                let rise_int_t15 = rise_int_t12 + rise_int_t14;
-                let rise_int_t16 = rise_int_t2 * rise_int_t10;
-                let rise_int_t17 = 3.5 * rise_int_t16;
-                let rise_int_t18 = rise_int_t15 + rise_int_t17;
-                let rise_int_t19 = rise_int_t5 * rise_int_t10;
-                let rise_int_t20 = -0.6363636363636364 * rise_int_t19;
-                let rise_int = rise_int_t18 + rise_int_t20;
-                let force_dot_t22 = u_d_sigma_t5 * u_d_sigma_t12;
-                let force_dot_t23 = rise_t1 * u_d_sigma_t2;
-                let force_dot_t24 = 4.0 * force_dot_t23;
-                let force_dot_t25 = rise_t3 + force_dot_t24;
-                let force_dot_t26 = 2.0 * force_dot_t25;
-                let force_dot_t27 = 2.0 * force_dot_t23;
-                let force_dot_t28 = 3.0 * rise_t3;
-                let force_dot_t29 = force_dot_t27 + force_dot_t28;
-                let force_dot_t30 = 4.0 * force_dot_t29;
-                let force_dot_t31 = force_dot_t26 + force_dot_t30;
-                let force_dot_t32 = rise_t12 * force_dot_t31;
-                let force_dot_t33 = force_dot_t22 + force_dot_t32;
-                let force_dot_t34 = 14.0 * rise_t0;
-                let force_dot_t35 = force_dot_t34 - u_d_sigma_t8;
-                let force_dot_t36 = force_dot_t35 - u_d_sigma_t8;
-                let force_dot_t37 = rise_t0 * force_dot_t36;
-                let force_dot_t38 = force_dot_t37 - u_d_sigma_t10;
-                let force_dot_t39 = force_dot_t38 - u_d_sigma_t10;
-                let force_dot_t40 = rise_t4 * force_dot_t39;
-                let force_dot_t41 = force_dot_t22 + force_dot_t40;
-                let force_dot_t42 = force_dot_t33 + force_dot_t41;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636363636364 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
-                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t42, lyapunov_dot_t26)
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
             } else {
-                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
-                    let sigma_int_t1 = e_p_2 * e_p_2;
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
-                        let switch_10 = e_p_2 - 0.5;
-                        let rise_t14 = 1.0 - switch_10;
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let force_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t22 = -2.0 * force_dot_t21;
                         let rise_t16 = rise_t15 * rise_t15;
-                        let rise_t17 = rise_t15 * rise_t16;
-                        let rise_t18 = 7.0 * switch_10;
-                        let rise_t19 = 7.0 + rise_t18;
-                        let rise_t20 = switch_10 * rise_t19;
-                        let rise_t21 = 4.5 + rise_t20;
-                        let rise_t22 = switch_10 * rise_t21;
-                        let rise_t23 = 2.0 + rise_t22;
-                        let rise_t24 = switch_10 * rise_t23;
-                        let rise_t25 = 0.5 + rise_t24;
-                        let rise_t26 = rise_t17 * rise_t25;
-                        let rise_2 = 1.0 - rise_t26;
-                        let u_d_sigma_t15 = rise_t14 * rise_t16;
-                        let u_d_sigma_t16 = -2.0 * u_d_sigma_t15;
-                        let u_d_sigma_t17 = rise_t14 * rise_t15;
-                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t17;
+                        let force_dot_t23 = -3.0 * rise_t16;
+                        let force_dot_t24 = force_dot_t22 + force_dot_t23;
+                        let force_dot_t25 = -4.0 * force_dot_t21;
+                        let force_dot_t26 = force_dot_t25 - rise_t16;
+                        let force_dot_t27 = -2.0 * force_dot_t26;
+                        let force_dot_t28 = -4.0 * force_dot_t24;
+                        let force_dot_t29 = force_dot_t27 + force_dot_t28;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
                         let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
-                        let u_d_sigma_t20 = u_d_sigma_t16 + u_d_sigma_t19;
-                        let u_d_sigma_t21 = rise_t25 * u_d_sigma_t20;
-                        let u_d_sigma_t22 = rise_t18 + rise_t19;
-                        let u_d_sigma_t23 = switch_10 * u_d_sigma_t22;
-                        let u_d_sigma_t24 = rise_t21 + u_d_sigma_t23;
-                        let u_d_sigma_t25 = switch_10 * u_d_sigma_t24;
-                        let u_d_sigma_t26 = rise_t23 + u_d_sigma_t25;
-                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = u_d_sigma_t21 + u_d_sigma_t27;
-                        let u_d_sigma_t29 = -u_d_sigma_t28;
-                        let rise_int_t21 = 0.5 * switch_10;
-                        let rise_int_t22 = 0.125 + rise_int_t21;
-                        let rise_int_t23 = switch_10 * switch_10;
-                        let rise_int_t24 = 0.5 * rise_int_t23;
-                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
-                        let rise_int_t26 = switch_10 * rise_int_t23;
-                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
-                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
-                        let rise_int_t29 = -3.0 * rise_int_t28;
-                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
-                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
-                        let rise_int_t32 = 7.5 * rise_int_t31;
-                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
-                        let rise_int_t34 = switch_10 * rise_int_t31;
-                        let rise_int_t35 = -7.5 * rise_int_t34;
-                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
-                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
-                        let rise_int_t38 = 3.5 * rise_int_t37;
-                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
-                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
-                        let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
-                        let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        let force_dot_t43 = u_d_sigma_t20 * u_d_sigma_t26;
-                        let force_dot_t44 = rise_t14 * u_d_sigma_t17;
-                        let force_dot_t45 = -4.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t45 - rise_t16;
-                        let force_dot_t47 = -2.0 * force_dot_t46;
-                        let force_dot_t48 = -2.0 * force_dot_t44;
-                        let force_dot_t49 = -3.0 * rise_t16;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = -4.0 * force_dot_t50;
-                        let force_dot_t52 = force_dot_t47 + force_dot_t51;
-                        let force_dot_t53 = rise_t25 * force_dot_t52;
-                        let force_dot_t54 = force_dot_t43 + force_dot_t53;
-                        let force_dot_t55 = 14.0 * switch_10;
-                        let force_dot_t56 = u_d_sigma_t22 + force_dot_t55;
-                        let force_dot_t57 = u_d_sigma_t22 + force_dot_t56;
-                        let force_dot_t58 = switch_10 * force_dot_t57;
-                        let force_dot_t59 = u_d_sigma_t24 + force_dot_t58;
-                        let force_dot_t60 = u_d_sigma_t24 + force_dot_t59;
-                        let force_dot_t61 = rise_t17 * force_dot_t60;
-                        let force_dot_t62 = force_dot_t43 + force_dot_t61;
-                        let force_dot_t63 = force_dot_t54 + force_dot_t62;
-                        let force_dot_t64 = -force_dot_t63;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let force_dot_t30 = 14.0 * switch_2;
+                        let force_dot_t31 = u_d_sigma_t21 + force_dot_t30;
+                        let force_dot_t32 = u_d_sigma_t21 + force_dot_t31;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let force_dot_t33 = switch_2 * force_dot_t32;
+                        let force_dot_t34 = u_d_sigma_t23 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t23 + force_dot_t34;
+                        let force_dot_t36 = rise_t17 * force_dot_t35;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let force_dot_t37 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t38 = force_dot_t37 + force_dot_t36;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let force_dot_t39 = rise_t25 * force_dot_t29;
+                        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t40 + force_dot_t38;
+                        let rise_int_t21 = switch_2 * switch_2;
+                        let rise_int_t22 = rise_int_t21 * rise_int_t21;
+                        let lyapunov_dot_t27 = rise_int_t21 * rise_int_t22;
                         let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let rise_int_t23 = switch_2 * rise_int_t21;
+                        let lyapunov_dot_t29 = rise_int_t23 * rise_int_t23;
                         let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
                         let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
                         let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = e_p_2 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
+                        let rise_int_t24 = rise_int_t23 * rise_int_t22;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t24;
                         let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_10 * rise_int_t28;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t24;
                         let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let rise_int_t25 = rise_int_t22 * rise_int_t22;
+                        let lyapunov_dot_t38 = rise_int_t25 + lyapunov_dot_t37;
                         let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
                         let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t41 = rise_int_t21 * rise_int_t24;
+                        let lyapunov_dot_t42 = 8.0 * lyapunov_dot_t41;
+                        let rise_int_t26 = switch_2 * rise_int_t25;
+                        let lyapunov_dot_t43 = 2.0 * rise_int_t26;
+                        let lyapunov_dot_t44 = lyapunov_dot_t43 + lyapunov_dot_t42;
                         let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
                         let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t47 = rise_int_t23 * rise_int_t24;
+                        let lyapunov_dot_t48 = 8.0 * lyapunov_dot_t47;
+                        let rise_int_t27 = rise_int_t21 * rise_int_t25;
+                        let lyapunov_dot_t49 = 3.0 * rise_int_t27;
+                        let lyapunov_dot_t50 = lyapunov_dot_t49 + lyapunov_dot_t48;
                         let lyapunov_dot_t51 = -0.6363636363636364 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t64, lyapunov_dot_t52)
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let rise_int_t28 = 0.5 * switch_2;
+                        let rise_int_t29 = 0.125 + rise_int_t28;
+                        let rise_int_t30 = 0.5 * rise_int_t21;
+                        let rise_int_t31 = rise_int_t29 + rise_int_t30;
+                        let rise_int_t32 = -3.0 * rise_int_t24;
+                        let rise_int_t33 = rise_int_t31 + rise_int_t32;
+                        let rise_int_t34 = 7.5 * rise_int_t25;
+                        let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                        let rise_int_t36 = -7.5 * rise_int_t26;
+                        let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                        let rise_int_t38 = 3.5 * rise_int_t27;
+                        let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t23 * rise_int_t25;
+                        let rise_int_t41 = -0.6363636363636364 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let force_dot_t42 = -force_dot_t41;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_2 = 1.0 - rise_t26;
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42, lyapunov_dot_t52)
                     } else {
-                        let sigma_int_t3 = e_p_2 - 0.5113636363636364;
+                        let sigma_int_t3 = e_p_0 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53)
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53)
                 };
-                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54)
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54)
             };
-            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55)
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f64, f64, f64) = if e_v_0 < -1.0 {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_12 * switch_12;
+            let u_d_omega_t0 = switch_12 * omega_5_excess_t0;
+            let force_dot_t47 = switch_12 * u_d_omega_t0;
+            let force_dot_t48 = 2.0 * force_dot_t47;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let force_dot_t49 = 3.0 * omega_5_excess_t1;
+            let force_dot_t50 = force_dot_t48 + force_dot_t49;
+            let force_dot_t51 = 4.0 * force_dot_t47;
+            let force_dot_t52 = omega_5_excess_t1 + force_dot_t51;
+            let force_dot_t53 = 2.0 * force_dot_t52;
+            let force_dot_t54 = 4.0 * force_dot_t50;
+            let force_dot_t55 = force_dot_t53 + force_dot_t54;
+            let u_d_omega_t1 = switch_12 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let u_d_omega_t6 = -0.001388888888888889 * u_d_omega_t5;
+            let force_dot_t56 = -0.001388888888888889 * force_dot_t55;
+            let omega_5_excess_t3 = -0.001388888888888889 * omega_5_excess_t2;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f64, f64, f64) = if e_v_0 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_13 * switch_13;
+                let u_d_omega_t7 = switch_13 * omega_5_excess_t4;
+                let force_dot_t57 = switch_13 * u_d_omega_t7;
+                let force_dot_t58 = 2.0 * force_dot_t57;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let force_dot_t59 = 3.0 * omega_5_excess_t5;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = 4.0 * force_dot_t57;
+                let force_dot_t62 = omega_5_excess_t5 + force_dot_t61;
+                let force_dot_t63 = 2.0 * force_dot_t62;
+                let force_dot_t64 = 4.0 * force_dot_t60;
+                let force_dot_t65 = force_dot_t63 + force_dot_t64;
+                let u_d_omega_t8 = switch_13 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let u_d_omega_t13 = 0.001388888888888889 * u_d_omega_t12;
+                let force_dot_t66 = 0.001388888888888889 * force_dot_t65;
+                let omega_5_excess_t7 = 0.001388888888888889 * omega_5_excess_t6;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t66)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f64 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let u_omega = e_v_2 + omega_5_excess;
-        let lyapunov_z = u_sigma + u_omega;
+        let force_t0 = params.k * psi;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
         let (sigma, force_dot_t102): (f64, f64) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -6627,69 +6625,69 @@ pub mod bounded_c5 {
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
                 let rise_t30 = rise_t29 * rise_t29;
-                let rise_t31 = rise_t29 * rise_t30;
-                let rise_t32 = 7.0 * rise_t27;
-                let rise_t33 = 7.0 + rise_t32;
-                let rise_t34 = rise_t27 * rise_t33;
-                let rise_t35 = 4.5 + rise_t34;
-                let rise_t36 = rise_t27 * rise_t35;
-                let rise_t37 = 2.0 + rise_t36;
-                let rise_t38 = rise_t27 * rise_t37;
-                let rise_t39 = 0.5 + rise_t38;
-                let rise_t40 = rise_t31 * rise_t39;
-                let rise_3 = 1.0 - rise_t40;
-                let sigma_t0 = -rise_3;
                 let force_dot_t69 = rise_t28 * rise_t30;
                 let force_dot_t70 = 2.0 * force_dot_t69;
                 let force_dot_t71 = rise_t28 * rise_t29;
                 let force_dot_t72 = rise_t29 * force_dot_t71;
                 let force_dot_t73 = 4.0 * force_dot_t72;
                 let force_dot_t74 = force_dot_t70 + force_dot_t73;
-                let force_dot_t75 = rise_t39 * force_dot_t74;
-                let force_dot_t76 = -7.0 * rise_t27;
-                let force_dot_t77 = force_dot_t76 - rise_t33;
-                let force_dot_t78 = rise_t27 * force_dot_t77;
-                let force_dot_t79 = force_dot_t78 - rise_t35;
-                let force_dot_t80 = rise_t27 * force_dot_t79;
-                let force_dot_t81 = force_dot_t80 - rise_t37;
-                let force_dot_t82 = rise_t31 * force_dot_t81;
-                let force_dot_t83 = force_dot_t75 + force_dot_t82;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let force_dot_t75 = -7.0 * rise_t27;
+                let force_dot_t76 = force_dot_t75 - rise_t33;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let force_dot_t77 = rise_t27 * force_dot_t76;
+                let force_dot_t78 = force_dot_t77 - rise_t35;
+                let force_dot_t79 = rise_t27 * force_dot_t78;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let force_dot_t80 = force_dot_t79 - rise_t37;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let force_dot_t81 = rise_t39 * force_dot_t74;
+                let force_dot_t82 = rise_t31 * force_dot_t80;
+                let force_dot_t83 = force_dot_t81 + force_dot_t82;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
                 (sigma_t0, force_dot_t83)
             } else {
                 let (sigma_t2, force_dot_t100): (f64, f64) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t99): (f64, f64) = if lyapunov_z <= 1.5 {
-                        let switch_28 = lyapunov_z - 0.5;
-                        let rise_t41 = 1.0 - switch_28;
+                        let switch_16 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_16;
                         let rise_t42 = rise_t41 * rise_t41;
                         let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t42 * rise_t43;
-                        let rise_t45 = 7.0 * switch_28;
-                        let rise_t46 = 7.0 + rise_t45;
-                        let rise_t47 = switch_28 * rise_t46;
-                        let rise_t48 = 4.5 + rise_t47;
-                        let rise_t49 = switch_28 * rise_t48;
-                        let rise_t50 = 2.0 + rise_t49;
-                        let rise_t51 = switch_28 * rise_t50;
-                        let rise_t52 = 0.5 + rise_t51;
-                        let rise_t53 = rise_t44 * rise_t52;
-                        let rise_4 = 1.0 - rise_t53;
                         let force_dot_t84 = rise_t41 * rise_t43;
                         let force_dot_t85 = -2.0 * force_dot_t84;
                         let force_dot_t86 = rise_t41 * rise_t42;
                         let force_dot_t87 = rise_t42 * force_dot_t86;
                         let force_dot_t88 = -4.0 * force_dot_t87;
                         let force_dot_t89 = force_dot_t85 + force_dot_t88;
-                        let force_dot_t90 = rise_t52 * force_dot_t89;
-                        let force_dot_t91 = rise_t45 + rise_t46;
-                        let force_dot_t92 = switch_28 * force_dot_t91;
-                        let force_dot_t93 = rise_t48 + force_dot_t92;
-                        let force_dot_t94 = switch_28 * force_dot_t93;
-                        let force_dot_t95 = rise_t50 + force_dot_t94;
-                        let force_dot_t96 = rise_t44 * force_dot_t95;
-                        let force_dot_t97 = force_dot_t90 + force_dot_t96;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_16;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let force_dot_t90 = rise_t45 + rise_t46;
+                        let rise_t47 = switch_16 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let force_dot_t91 = switch_16 * force_dot_t90;
+                        let force_dot_t92 = rise_t48 + force_dot_t91;
+                        let force_dot_t93 = switch_16 * force_dot_t92;
+                        let rise_t49 = switch_16 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let force_dot_t94 = rise_t50 + force_dot_t93;
+                        let rise_t51 = switch_16 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let force_dot_t95 = rise_t52 * force_dot_t89;
+                        let force_dot_t96 = rise_t44 * force_dot_t94;
+                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
+                        let rise_t53 = rise_t44 * rise_t52;
                         let force_dot_t98 = -force_dot_t97;
+                        let rise_4 = 1.0 - rise_t53;
                         (rise_4, force_dot_t98)
                     } else {
                         (1.0, 0.0)
@@ -6700,311 +6698,309 @@ pub mod bounded_c5 {
             };
             (sigma_t3, force_dot_t101)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f64, f64, f64) = if e_v_0 < -1.0 {
-            let switch_12 = 1.0 + e_v_0;
-            let omega_5_excess_t9 = switch_12 * switch_12;
-            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
-            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
-            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
-            let u_d_omega_t16 = switch_12 * omega_5_excess_t10;
-            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
-            let u_d_omega_t18 = switch_12 * omega_5_excess_t9;
-            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
-            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
-            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
-            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
-            let force_dot_t103 = switch_12 * u_d_omega_t18;
-            let force_dot_t104 = 4.0 * force_dot_t103;
-            let force_dot_t105 = omega_5_excess_t10 + force_dot_t104;
-            let force_dot_t106 = 2.0 * force_dot_t105;
-            let force_dot_t107 = 2.0 * force_dot_t103;
-            let force_dot_t108 = 3.0 * omega_5_excess_t10;
-            let force_dot_t109 = force_dot_t107 + force_dot_t108;
-            let force_dot_t110 = 4.0 * force_dot_t109;
-            let force_dot_t111 = force_dot_t106 + force_dot_t110;
-            let force_dot_t112 = -0.001388888888888889 * force_dot_t111;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t112)
-        } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f64, f64, f64) = if e_v_0 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_13 = e_v_0 - 1.0;
-                let omega_5_excess_t13 = switch_13 * switch_13;
-                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
-                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
-                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
-                let u_d_omega_t23 = switch_13 * omega_5_excess_t14;
-                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
-                let u_d_omega_t25 = switch_13 * omega_5_excess_t13;
-                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
-                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
-                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
-                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
-                let force_dot_t113 = switch_13 * u_d_omega_t25;
-                let force_dot_t114 = 4.0 * force_dot_t113;
-                let force_dot_t115 = omega_5_excess_t14 + force_dot_t114;
-                let force_dot_t116 = 2.0 * force_dot_t115;
-                let force_dot_t117 = 2.0 * force_dot_t113;
-                let force_dot_t118 = 3.0 * omega_5_excess_t14;
-                let force_dot_t119 = force_dot_t117 + force_dot_t118;
-                let force_dot_t120 = 4.0 * force_dot_t119;
-                let force_dot_t121 = force_dot_t116 + force_dot_t120;
-                let force_dot_t122 = 0.001388888888888889 * force_dot_t121;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t122)
-            };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t123)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t9 = 1.0 / u_d_omega_2;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t171, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_0 < -1.5 {
-            let sigma_int_t7 = -0.5113636363636364 - e_p_0;
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149, lyapunov_dot_t113): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636363636364 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112): (f64, f64, f64, f64, f64) = if e_p_0 < -0.5 {
-                let rise_t54 = -0.5 - e_p_0;
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let force_dot_t103 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t104 = 2.0 * force_dot_t103;
                 let rise_t57 = rise_t56 * rise_t56;
+                let force_dot_t105 = 3.0 * rise_t57;
+                let force_dot_t106 = force_dot_t104 + force_dot_t105;
+                let force_dot_t107 = 4.0 * force_dot_t103;
+                let force_dot_t108 = rise_t57 + force_dot_t107;
+                let force_dot_t109 = 2.0 * force_dot_t108;
+                let force_dot_t110 = 4.0 * force_dot_t106;
+                let force_dot_t111 = force_dot_t109 + force_dot_t110;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
                 let rise_t58 = rise_t56 * rise_t57;
                 let rise_t59 = 7.0 * rise_t54;
                 let rise_t60 = 7.0 + rise_t59;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let force_dot_t112 = 14.0 * rise_t54;
+                let force_dot_t113 = force_dot_t112 - u_d_sigma_t40;
+                let force_dot_t114 = force_dot_t113 - u_d_sigma_t40;
                 let rise_t61 = rise_t54 * rise_t60;
                 let rise_t62 = 4.5 + rise_t61;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let force_dot_t115 = rise_t54 * force_dot_t114;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t42;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t42;
+                let force_dot_t118 = rise_t58 * force_dot_t117;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
                 let rise_t63 = rise_t54 * rise_t62;
                 let rise_t64 = 2.0 + rise_t63;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let force_dot_t119 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t120 = force_dot_t119 + force_dot_t118;
                 let rise_t65 = rise_t54 * rise_t64;
                 let rise_t66 = 0.5 + rise_t65;
+                let force_dot_t121 = rise_t66 * force_dot_t111;
+                let force_dot_t122 = force_dot_t119 + force_dot_t121;
+                let force_dot_t123 = force_dot_t122 + force_dot_t120;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = rise_t54 * rise_t54;
+                let rise_int_t43 = rise_int_t42 * rise_int_t42;
+                let lyapunov_dot_t57 = rise_int_t42 * rise_int_t43;
+                let lyapunov_dot_t58 = -3.0 * lyapunov_dot_t57;
+                let rise_int_t44 = rise_t54 * rise_int_t42;
+                let lyapunov_dot_t59 = rise_int_t44 * rise_int_t44;
+                let lyapunov_dot_t60 = -4.0 * lyapunov_dot_t59;
+                let lyapunov_dot_t61 = lyapunov_dot_t58 + lyapunov_dot_t60;
+                let lyapunov_dot_t62 = -3.0 * lyapunov_dot_t61;
+                let lyapunov_dot_t63 = -0.5 - rise_t54;
+                let lyapunov_dot_t64 = lyapunov_dot_t63 + lyapunov_dot_t62;
+                let rise_int_t45 = rise_int_t44 * rise_int_t43;
+                let lyapunov_dot_t65 = -60.0 * rise_int_t45;
+                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = rise_t54 * rise_int_t45;
+                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
+                let rise_int_t46 = rise_int_t43 * rise_int_t43;
+                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t46;
+                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
+                let lyapunov_dot_t72 = rise_int_t42 * rise_int_t45;
+                let lyapunov_dot_t73 = -8.0 * lyapunov_dot_t72;
+                let rise_int_t47 = rise_t54 * rise_int_t46;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t47;
+                let lyapunov_dot_t75 = lyapunov_dot_t74 + lyapunov_dot_t73;
+                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = rise_int_t44 * rise_int_t45;
+                let lyapunov_dot_t79 = -8.0 * lyapunov_dot_t78;
+                let rise_int_t48 = rise_int_t42 * rise_int_t46;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t48;
+                let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t79;
+                let lyapunov_dot_t82 = -0.6363636363636364 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
+                let rise_int_t49 = 0.5 * rise_t54;
+                let rise_int_t50 = 0.125 + rise_int_t49;
+                let rise_int_t51 = 0.5 * rise_int_t42;
+                let rise_int_t52 = rise_int_t50 + rise_int_t51;
+                let rise_int_t53 = -3.0 * rise_int_t45;
+                let rise_int_t54 = rise_int_t52 + rise_int_t53;
+                let rise_int_t55 = 7.5 * rise_int_t46;
+                let rise_int_t56 = rise_int_t54 + rise_int_t55;
+                let rise_int_t57 = -7.5 * rise_int_t47;
+                let rise_int_t58 = rise_int_t56 + rise_int_t57;
+                let rise_int_t59 = 3.5 * rise_int_t48;
+                let rise_int_t60 = rise_int_t58 + rise_int_t59;
+                let rise_int_t61 = rise_int_t44 * rise_int_t46;
+                let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
                 let rise_t67 = rise_t58 * rise_t66;
                 let rise_5 = 1.0 - rise_t67;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t33 = rise_t55 * rise_t57;
-                let u_d_sigma_t34 = 2.0 * u_d_sigma_t33;
-                let u_d_sigma_t35 = rise_t55 * rise_t56;
-                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t35;
-                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
-                let u_d_sigma_t38 = u_d_sigma_t34 + u_d_sigma_t37;
-                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t38;
-                let u_d_sigma_t40 = -7.0 * rise_t54;
-                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t60;
-                let u_d_sigma_t42 = rise_t54 * u_d_sigma_t41;
-                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t62;
-                let u_d_sigma_t44 = rise_t54 * u_d_sigma_t43;
-                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t64;
-                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t45;
-                let u_d_sigma_t47 = u_d_sigma_t39 + u_d_sigma_t46;
-                let rise_int_t42 = 0.5 * rise_t54;
-                let rise_int_t43 = 0.125 + rise_int_t42;
-                let rise_int_t44 = rise_t54 * rise_t54;
-                let rise_int_t45 = 0.5 * rise_int_t44;
-                let rise_int_t46 = rise_int_t43 + rise_int_t45;
-                let rise_int_t47 = rise_t54 * rise_int_t44;
-                let rise_int_t48 = rise_int_t44 * rise_int_t44;
-                let rise_int_t49 = rise_int_t47 * rise_int_t48;
-                let rise_int_t50 = -3.0 * rise_int_t49;
-                let rise_int_t51 = rise_int_t46 + rise_int_t50;
-                let rise_int_t52 = rise_int_t48 * rise_int_t48;
-                let rise_int_t53 = 7.5 * rise_int_t52;
-                let rise_int_t54 = rise_int_t51 + rise_int_t53;
-                let rise_int_t55 = rise_t54 * rise_int_t52;
-                let rise_int_t56 = -7.5 * rise_int_t55;
-                let rise_int_t57 = rise_int_t54 + rise_int_t56;
-                let rise_int_t58 = rise_int_t44 * rise_int_t52;
-                let rise_int_t59 = 3.5 * rise_int_t58;
-                let rise_int_t60 = rise_int_t57 + rise_int_t59;
-                let rise_int_t61 = rise_int_t47 * rise_int_t52;
-                let rise_int_t62 = -0.6363636363636364 * rise_int_t61;
-                let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t125 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t126 = rise_t55 * u_d_sigma_t35;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = rise_t57 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * rise_t57;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = rise_t66 * force_dot_t134;
-                let force_dot_t136 = force_dot_t125 + force_dot_t135;
-                let force_dot_t137 = 14.0 * rise_t54;
-                let force_dot_t138 = force_dot_t137 - u_d_sigma_t41;
-                let force_dot_t139 = force_dot_t138 - u_d_sigma_t41;
-                let force_dot_t140 = rise_t54 * force_dot_t139;
-                let force_dot_t141 = force_dot_t140 - u_d_sigma_t43;
-                let force_dot_t142 = force_dot_t141 - u_d_sigma_t43;
-                let force_dot_t143 = rise_t58 * force_dot_t142;
-                let force_dot_t144 = force_dot_t125 + force_dot_t143;
-                let force_dot_t145 = force_dot_t136 + force_dot_t144;
-                let lyapunov_dot_t57 = -0.5 - rise_t54;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t54 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636363636364 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t145, lyapunov_dot_t83)
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123, lyapunov_dot_t83)
             } else {
-                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111): (f64, f64, f64, f64, f64) = if e_p_0 <= 0.5 {
-                    let sigma_int_t8 = e_p_0 * e_p_0;
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110): (f64, f64, f64, f64, f64) = if e_p_0 <= 1.5 {
-                        let switch_2 = e_p_0 - 0.5;
-                        let rise_t68 = 1.0 - switch_2;
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let force_dot_t124 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t125 = -2.0 * force_dot_t124;
                         let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = rise_t69 * rise_t70;
-                        let rise_t72 = 7.0 * switch_2;
-                        let rise_t73 = 7.0 + rise_t72;
-                        let rise_t74 = switch_2 * rise_t73;
-                        let rise_t75 = 4.5 + rise_t74;
-                        let rise_t76 = switch_2 * rise_t75;
-                        let rise_t77 = 2.0 + rise_t76;
-                        let rise_t78 = switch_2 * rise_t77;
-                        let rise_t79 = 0.5 + rise_t78;
-                        let rise_t80 = rise_t71 * rise_t79;
-                        let rise_6 = 1.0 - rise_t80;
-                        let u_d_sigma_t48 = rise_t68 * rise_t70;
-                        let u_d_sigma_t49 = -2.0 * u_d_sigma_t48;
-                        let u_d_sigma_t50 = rise_t68 * rise_t69;
-                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t50;
+                        let force_dot_t126 = -3.0 * rise_t70;
+                        let force_dot_t127 = force_dot_t125 + force_dot_t126;
+                        let force_dot_t128 = -4.0 * force_dot_t124;
+                        let force_dot_t129 = force_dot_t128 - rise_t70;
+                        let force_dot_t130 = -2.0 * force_dot_t129;
+                        let force_dot_t131 = -4.0 * force_dot_t127;
+                        let force_dot_t132 = force_dot_t130 + force_dot_t131;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
                         let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
-                        let u_d_sigma_t53 = u_d_sigma_t49 + u_d_sigma_t52;
-                        let u_d_sigma_t54 = rise_t79 * u_d_sigma_t53;
-                        let u_d_sigma_t55 = rise_t72 + rise_t73;
-                        let u_d_sigma_t56 = switch_2 * u_d_sigma_t55;
-                        let u_d_sigma_t57 = rise_t75 + u_d_sigma_t56;
-                        let u_d_sigma_t58 = switch_2 * u_d_sigma_t57;
-                        let u_d_sigma_t59 = rise_t77 + u_d_sigma_t58;
-                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t59;
-                        let u_d_sigma_t61 = u_d_sigma_t54 + u_d_sigma_t60;
-                        let u_d_sigma_t62 = -u_d_sigma_t61;
-                        let rise_int_t63 = 0.5 * switch_2;
-                        let rise_int_t64 = 0.125 + rise_int_t63;
-                        let rise_int_t65 = switch_2 * switch_2;
-                        let rise_int_t66 = 0.5 * rise_int_t65;
-                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
-                        let rise_int_t68 = switch_2 * rise_int_t65;
-                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
-                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
-                        let rise_int_t71 = -3.0 * rise_int_t70;
-                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
-                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
-                        let rise_int_t74 = 7.5 * rise_int_t73;
-                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
-                        let rise_int_t76 = switch_2 * rise_int_t73;
-                        let rise_int_t77 = -7.5 * rise_int_t76;
-                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
-                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
-                        let rise_int_t80 = 3.5 * rise_int_t79;
-                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
-                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
-                        let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
-                        let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t146 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t147 = rise_t68 * u_d_sigma_t50;
-                        let force_dot_t148 = -4.0 * force_dot_t147;
-                        let force_dot_t149 = force_dot_t148 - rise_t70;
-                        let force_dot_t150 = -2.0 * force_dot_t149;
-                        let force_dot_t151 = -2.0 * force_dot_t147;
-                        let force_dot_t152 = -3.0 * rise_t70;
-                        let force_dot_t153 = force_dot_t151 + force_dot_t152;
-                        let force_dot_t154 = -4.0 * force_dot_t153;
-                        let force_dot_t155 = force_dot_t150 + force_dot_t154;
-                        let force_dot_t156 = rise_t79 * force_dot_t155;
-                        let force_dot_t157 = force_dot_t146 + force_dot_t156;
-                        let force_dot_t158 = 14.0 * switch_2;
-                        let force_dot_t159 = u_d_sigma_t55 + force_dot_t158;
-                        let force_dot_t160 = u_d_sigma_t55 + force_dot_t159;
-                        let force_dot_t161 = switch_2 * force_dot_t160;
-                        let force_dot_t162 = u_d_sigma_t57 + force_dot_t161;
-                        let force_dot_t163 = u_d_sigma_t57 + force_dot_t162;
-                        let force_dot_t164 = rise_t71 * force_dot_t163;
-                        let force_dot_t165 = force_dot_t146 + force_dot_t164;
-                        let force_dot_t166 = force_dot_t157 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let force_dot_t133 = 14.0 * switch_6;
+                        let force_dot_t134 = u_d_sigma_t54 + force_dot_t133;
+                        let force_dot_t135 = u_d_sigma_t54 + force_dot_t134;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let force_dot_t136 = switch_6 * force_dot_t135;
+                        let force_dot_t137 = u_d_sigma_t56 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t56 + force_dot_t137;
+                        let force_dot_t139 = rise_t71 * force_dot_t138;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let force_dot_t140 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t141 = force_dot_t140 + force_dot_t139;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let force_dot_t142 = rise_t79 * force_dot_t132;
+                        let force_dot_t143 = force_dot_t140 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t143 + force_dot_t141;
+                        let rise_int_t63 = switch_6 * switch_6;
+                        let rise_int_t64 = rise_int_t63 * rise_int_t63;
+                        let lyapunov_dot_t84 = rise_int_t63 * rise_int_t64;
                         let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
+                        let rise_int_t65 = switch_6 * rise_int_t63;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t65;
                         let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
                         let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
                         let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_0 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
+                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
+                        let rise_int_t66 = rise_int_t65 * rise_int_t64;
+                        let lyapunov_dot_t91 = 60.0 * rise_int_t66;
                         let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_2 * rise_int_t70;
+                        let lyapunov_dot_t93 = switch_6 * rise_int_t66;
                         let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
+                        let rise_int_t67 = rise_int_t64 * rise_int_t64;
+                        let lyapunov_dot_t95 = rise_int_t67 + lyapunov_dot_t94;
                         let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
                         let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
+                        let lyapunov_dot_t98 = rise_int_t63 * rise_int_t66;
+                        let lyapunov_dot_t99 = 8.0 * lyapunov_dot_t98;
+                        let rise_int_t68 = switch_6 * rise_int_t67;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t68;
+                        let lyapunov_dot_t101 = lyapunov_dot_t100 + lyapunov_dot_t99;
                         let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
                         let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
+                        let lyapunov_dot_t104 = rise_int_t65 * rise_int_t66;
+                        let lyapunov_dot_t105 = 8.0 * lyapunov_dot_t104;
+                        let rise_int_t69 = rise_int_t63 * rise_int_t67;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t69;
+                        let lyapunov_dot_t107 = lyapunov_dot_t106 + lyapunov_dot_t105;
                         let lyapunov_dot_t108 = -0.6363636363636364 * lyapunov_dot_t107;
                         let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t167, lyapunov_dot_t109)
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let rise_int_t70 = 0.5 * switch_6;
+                        let rise_int_t71 = 0.125 + rise_int_t70;
+                        let rise_int_t72 = 0.5 * rise_int_t63;
+                        let rise_int_t73 = rise_int_t71 + rise_int_t72;
+                        let rise_int_t74 = -3.0 * rise_int_t66;
+                        let rise_int_t75 = rise_int_t73 + rise_int_t74;
+                        let rise_int_t76 = 7.5 * rise_int_t67;
+                        let rise_int_t77 = rise_int_t75 + rise_int_t76;
+                        let rise_int_t78 = -7.5 * rise_int_t68;
+                        let rise_int_t79 = rise_int_t77 + rise_int_t78;
+                        let rise_int_t80 = 3.5 * rise_int_t69;
+                        let rise_int_t81 = rise_int_t79 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t65 * rise_int_t67;
+                        let rise_int_t83 = -0.6363636363636364 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let force_dot_t145 = -force_dot_t144;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_6 = 1.0 - rise_t80;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145, lyapunov_dot_t109)
                     } else {
-                        let sigma_int_t10 = e_p_0 - 0.5113636363636364;
+                        let sigma_int_t10 = e_p_1 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110)
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110)
                 };
-                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111)
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111)
             };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112)
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f64, f64, f64) = if e_v_1 < -1.0 {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_18 * switch_18;
+            let u_d_omega_t16 = switch_18 * omega_5_excess_t9;
+            let force_dot_t150 = switch_18 * u_d_omega_t16;
+            let force_dot_t151 = 2.0 * force_dot_t150;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let force_dot_t152 = 3.0 * omega_5_excess_t10;
+            let force_dot_t153 = force_dot_t151 + force_dot_t152;
+            let force_dot_t154 = 4.0 * force_dot_t150;
+            let force_dot_t155 = omega_5_excess_t10 + force_dot_t154;
+            let force_dot_t156 = 2.0 * force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t153;
+            let force_dot_t158 = force_dot_t156 + force_dot_t157;
+            let u_d_omega_t17 = switch_18 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let u_d_omega_t22 = -0.001388888888888889 * u_d_omega_t21;
+            let force_dot_t159 = -0.001388888888888889 * force_dot_t158;
+            let omega_5_excess_t12 = -0.001388888888888889 * omega_5_excess_t11;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f64, f64, f64) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_19 * switch_19;
+                let u_d_omega_t23 = switch_19 * omega_5_excess_t13;
+                let force_dot_t160 = switch_19 * u_d_omega_t23;
+                let force_dot_t161 = 2.0 * force_dot_t160;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let force_dot_t162 = 3.0 * omega_5_excess_t14;
+                let force_dot_t163 = force_dot_t161 + force_dot_t162;
+                let force_dot_t164 = 4.0 * force_dot_t160;
+                let force_dot_t165 = omega_5_excess_t14 + force_dot_t164;
+                let force_dot_t166 = 2.0 * force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t163;
+                let force_dot_t168 = force_dot_t166 + force_dot_t167;
+                let u_d_omega_t24 = switch_19 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let u_d_omega_t29 = 0.001388888888888889 * u_d_omega_t28;
+                let force_dot_t169 = 0.001388888888888889 * force_dot_t168;
+                let omega_5_excess_t16 = 0.001388888888888889 * omega_5_excess_t15;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f64 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t12 = params.k * psi_2;
-        let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
-        let u_omega_2 = e_v_0 + omega_5_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let force_t8 = params.k * psi_2;
+        let force_t9 = u_sigma_2 * force_t8;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t9 * force_t10;
         let (sigma_2, force_dot_t205): (f64, f64) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -7013,69 +7009,69 @@ pub mod bounded_c5 {
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
                 let rise_t84 = rise_t83 * rise_t83;
-                let rise_t85 = rise_t83 * rise_t84;
-                let rise_t86 = 7.0 * rise_t81;
-                let rise_t87 = 7.0 + rise_t86;
-                let rise_t88 = rise_t81 * rise_t87;
-                let rise_t89 = 4.5 + rise_t88;
-                let rise_t90 = rise_t81 * rise_t89;
-                let rise_t91 = 2.0 + rise_t90;
-                let rise_t92 = rise_t81 * rise_t91;
-                let rise_t93 = 0.5 + rise_t92;
-                let rise_t94 = rise_t85 * rise_t93;
-                let rise_7 = 1.0 - rise_t94;
-                let sigma_t4 = -rise_7;
                 let force_dot_t172 = rise_t82 * rise_t84;
                 let force_dot_t173 = 2.0 * force_dot_t172;
                 let force_dot_t174 = rise_t82 * rise_t83;
                 let force_dot_t175 = rise_t83 * force_dot_t174;
                 let force_dot_t176 = 4.0 * force_dot_t175;
                 let force_dot_t177 = force_dot_t173 + force_dot_t176;
-                let force_dot_t178 = rise_t93 * force_dot_t177;
-                let force_dot_t179 = -7.0 * rise_t81;
-                let force_dot_t180 = force_dot_t179 - rise_t87;
-                let force_dot_t181 = rise_t81 * force_dot_t180;
-                let force_dot_t182 = force_dot_t181 - rise_t89;
-                let force_dot_t183 = rise_t81 * force_dot_t182;
-                let force_dot_t184 = force_dot_t183 - rise_t91;
-                let force_dot_t185 = rise_t85 * force_dot_t184;
-                let force_dot_t186 = force_dot_t178 + force_dot_t185;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let force_dot_t178 = -7.0 * rise_t81;
+                let force_dot_t179 = force_dot_t178 - rise_t87;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let force_dot_t180 = rise_t81 * force_dot_t179;
+                let force_dot_t181 = force_dot_t180 - rise_t89;
+                let force_dot_t182 = rise_t81 * force_dot_t181;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let force_dot_t183 = force_dot_t182 - rise_t91;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let force_dot_t184 = rise_t93 * force_dot_t177;
+                let force_dot_t185 = rise_t85 * force_dot_t183;
+                let force_dot_t186 = force_dot_t184 + force_dot_t185;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
                 (sigma_t4, force_dot_t186)
             } else {
                 let (sigma_t6, force_dot_t203): (f64, f64) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t202): (f64, f64) = if lyapunov_z_2 <= 1.5 {
-                        let switch_16 = lyapunov_z_2 - 0.5;
-                        let rise_t95 = 1.0 - switch_16;
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_22;
                         let rise_t96 = rise_t95 * rise_t95;
                         let rise_t97 = rise_t96 * rise_t96;
-                        let rise_t98 = rise_t96 * rise_t97;
-                        let rise_t99 = 7.0 * switch_16;
-                        let rise_t100 = 7.0 + rise_t99;
-                        let rise_t101 = switch_16 * rise_t100;
-                        let rise_t102 = 4.5 + rise_t101;
-                        let rise_t103 = switch_16 * rise_t102;
-                        let rise_t104 = 2.0 + rise_t103;
-                        let rise_t105 = switch_16 * rise_t104;
-                        let rise_t106 = 0.5 + rise_t105;
-                        let rise_t107 = rise_t98 * rise_t106;
-                        let rise_8 = 1.0 - rise_t107;
                         let force_dot_t187 = rise_t95 * rise_t97;
                         let force_dot_t188 = -2.0 * force_dot_t187;
                         let force_dot_t189 = rise_t95 * rise_t96;
                         let force_dot_t190 = rise_t96 * force_dot_t189;
                         let force_dot_t191 = -4.0 * force_dot_t190;
                         let force_dot_t192 = force_dot_t188 + force_dot_t191;
-                        let force_dot_t193 = rise_t106 * force_dot_t192;
-                        let force_dot_t194 = rise_t99 + rise_t100;
-                        let force_dot_t195 = switch_16 * force_dot_t194;
-                        let force_dot_t196 = rise_t102 + force_dot_t195;
-                        let force_dot_t197 = switch_16 * force_dot_t196;
-                        let force_dot_t198 = rise_t104 + force_dot_t197;
-                        let force_dot_t199 = rise_t98 * force_dot_t198;
-                        let force_dot_t200 = force_dot_t193 + force_dot_t199;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_22;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let force_dot_t193 = rise_t99 + rise_t100;
+                        let rise_t101 = switch_22 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let force_dot_t194 = switch_22 * force_dot_t193;
+                        let force_dot_t195 = rise_t102 + force_dot_t194;
+                        let force_dot_t196 = switch_22 * force_dot_t195;
+                        let rise_t103 = switch_22 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let force_dot_t197 = rise_t104 + force_dot_t196;
+                        let rise_t105 = switch_22 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let force_dot_t198 = rise_t106 * force_dot_t192;
+                        let force_dot_t199 = rise_t98 * force_dot_t197;
+                        let force_dot_t200 = force_dot_t198 + force_dot_t199;
+                        let rise_t107 = rise_t98 * rise_t106;
                         let force_dot_t201 = -force_dot_t200;
+                        let rise_8 = 1.0 - rise_t107;
                         (rise_8, force_dot_t201)
                     } else {
                         (1.0, 0.0)
@@ -7086,311 +7082,314 @@ pub mod bounded_c5 {
             };
             (sigma_t7, force_dot_t204)
         };
-        let force_t15 = sigma_2 + force_t14;
-        let force_t16 = force_t15 + force_t11;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f64, f64, f64) = if e_v_1 < -1.0 {
-            let switch_18 = 1.0 + e_v_1;
-            let omega_5_excess_t18 = switch_18 * switch_18;
-            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
-            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
-            let omega_5_excess_t21 = -0.001388888888888889 * omega_5_excess_t20;
-            let u_d_omega_t32 = switch_18 * omega_5_excess_t19;
-            let u_d_omega_t33 = 2.0 * u_d_omega_t32;
-            let u_d_omega_t34 = switch_18 * omega_5_excess_t18;
-            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t34;
-            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
-            let u_d_omega_t37 = u_d_omega_t33 + u_d_omega_t36;
-            let u_d_omega_t38 = -0.001388888888888889 * u_d_omega_t37;
-            let force_dot_t206 = switch_18 * u_d_omega_t34;
-            let force_dot_t207 = 4.0 * force_dot_t206;
-            let force_dot_t208 = omega_5_excess_t19 + force_dot_t207;
-            let force_dot_t209 = 2.0 * force_dot_t208;
-            let force_dot_t210 = 2.0 * force_dot_t206;
-            let force_dot_t211 = 3.0 * omega_5_excess_t19;
-            let force_dot_t212 = force_dot_t210 + force_dot_t211;
-            let force_dot_t213 = 4.0 * force_dot_t212;
-            let force_dot_t214 = force_dot_t209 + force_dot_t213;
-            let force_dot_t215 = -0.001388888888888889 * force_dot_t214;
-            (omega_5_excess_t21, u_d_omega_t38, force_dot_t215)
-        } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f64, f64, f64) = if e_v_1 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_19 = e_v_1 - 1.0;
-                let omega_5_excess_t22 = switch_19 * switch_19;
-                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
-                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
-                let omega_5_excess_t25 = 0.001388888888888889 * omega_5_excess_t24;
-                let u_d_omega_t39 = switch_19 * omega_5_excess_t23;
-                let u_d_omega_t40 = 2.0 * u_d_omega_t39;
-                let u_d_omega_t41 = switch_19 * omega_5_excess_t22;
-                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t41;
-                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
-                let u_d_omega_t44 = u_d_omega_t40 + u_d_omega_t43;
-                let u_d_omega_t45 = 0.001388888888888889 * u_d_omega_t44;
-                let force_dot_t216 = switch_19 * u_d_omega_t41;
-                let force_dot_t217 = 4.0 * force_dot_t216;
-                let force_dot_t218 = omega_5_excess_t23 + force_dot_t217;
-                let force_dot_t219 = 2.0 * force_dot_t218;
-                let force_dot_t220 = 2.0 * force_dot_t216;
-                let force_dot_t221 = 3.0 * omega_5_excess_t23;
-                let force_dot_t222 = force_dot_t220 + force_dot_t221;
-                let force_dot_t223 = 4.0 * force_dot_t222;
-                let force_dot_t224 = force_dot_t219 + force_dot_t223;
-                let force_dot_t225 = 0.001388888888888889 * force_dot_t224;
-                (omega_5_excess_t25, u_d_omega_t45, force_dot_t225)
-            };
-            (omega_5_excess_t26, u_d_omega_t46, force_dot_t226)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t47;
-        let force_t17 = 1.0 / u_d_omega_3;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t274, lyapunov_dot_t170): (f64, f64, f64, f64, f64) = if e_p_1 < -1.5 {
-            let sigma_int_t14 = -0.5113636363636364 - e_p_1;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t10 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t252, lyapunov_dot_t170): (f64, f64, f64, f64, f64) = if e_p_2 < -1.5 {
+            let sigma_int_t14 = -0.5113636363636364 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169): (f64, f64, f64, f64, f64) = if e_p_1 < -0.5 {
-                let rise_t108 = -0.5 - e_p_1;
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251, lyapunov_dot_t169): (f64, f64, f64, f64, f64) = if e_p_2 < -0.5 {
+                let rise_t108 = -0.5 - e_p_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
+                let u_d_sigma_t66 = rise_t109 * rise_t110;
+                let force_dot_t206 = rise_t109 * u_d_sigma_t66;
+                let force_dot_t207 = 2.0 * force_dot_t206;
                 let rise_t111 = rise_t110 * rise_t110;
+                let force_dot_t208 = 3.0 * rise_t111;
+                let force_dot_t209 = force_dot_t207 + force_dot_t208;
+                let force_dot_t210 = 4.0 * force_dot_t206;
+                let force_dot_t211 = rise_t111 + force_dot_t210;
+                let force_dot_t212 = 2.0 * force_dot_t211;
+                let force_dot_t213 = 4.0 * force_dot_t209;
+                let force_dot_t214 = force_dot_t212 + force_dot_t213;
+                let u_d_sigma_t67 = rise_t109 * rise_t111;
+                let u_d_sigma_t68 = 2.0 * u_d_sigma_t67;
+                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t66;
+                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
+                let u_d_sigma_t71 = u_d_sigma_t68 + u_d_sigma_t70;
                 let rise_t112 = rise_t110 * rise_t111;
                 let rise_t113 = 7.0 * rise_t108;
                 let rise_t114 = 7.0 + rise_t113;
+                let u_d_sigma_t72 = -7.0 * rise_t108;
+                let u_d_sigma_t73 = u_d_sigma_t72 - rise_t114;
+                let force_dot_t215 = 14.0 * rise_t108;
+                let force_dot_t216 = force_dot_t215 - u_d_sigma_t73;
+                let force_dot_t217 = force_dot_t216 - u_d_sigma_t73;
                 let rise_t115 = rise_t108 * rise_t114;
                 let rise_t116 = 4.5 + rise_t115;
+                let u_d_sigma_t74 = rise_t108 * u_d_sigma_t73;
+                let u_d_sigma_t75 = u_d_sigma_t74 - rise_t116;
+                let force_dot_t218 = rise_t108 * force_dot_t217;
+                let force_dot_t219 = force_dot_t218 - u_d_sigma_t75;
+                let force_dot_t220 = force_dot_t219 - u_d_sigma_t75;
+                let force_dot_t221 = rise_t112 * force_dot_t220;
+                let u_d_sigma_t76 = rise_t108 * u_d_sigma_t75;
                 let rise_t117 = rise_t108 * rise_t116;
                 let rise_t118 = 2.0 + rise_t117;
+                let u_d_sigma_t77 = u_d_sigma_t76 - rise_t118;
+                let force_dot_t222 = u_d_sigma_t71 * u_d_sigma_t77;
+                let force_dot_t223 = force_dot_t222 + force_dot_t221;
                 let rise_t119 = rise_t108 * rise_t118;
                 let rise_t120 = 0.5 + rise_t119;
+                let force_dot_t224 = rise_t120 * force_dot_t214;
+                let force_dot_t225 = force_dot_t222 + force_dot_t224;
+                let force_dot_t226 = force_dot_t225 + force_dot_t223;
+                let u_d_sigma_t78 = rise_t120 * u_d_sigma_t71;
+                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t77;
+                let u_d_sigma_t80 = u_d_sigma_t78 + u_d_sigma_t79;
+                let rise_int_t84 = rise_t108 * rise_t108;
+                let rise_int_t85 = rise_int_t84 * rise_int_t84;
+                let lyapunov_dot_t114 = rise_int_t84 * rise_int_t85;
+                let lyapunov_dot_t115 = -3.0 * lyapunov_dot_t114;
+                let rise_int_t86 = rise_t108 * rise_int_t84;
+                let lyapunov_dot_t116 = rise_int_t86 * rise_int_t86;
+                let lyapunov_dot_t117 = -4.0 * lyapunov_dot_t116;
+                let lyapunov_dot_t118 = lyapunov_dot_t115 + lyapunov_dot_t117;
+                let lyapunov_dot_t119 = -3.0 * lyapunov_dot_t118;
+                let lyapunov_dot_t120 = -0.5 - rise_t108;
+                let lyapunov_dot_t121 = lyapunov_dot_t120 + lyapunov_dot_t119;
+                let rise_int_t87 = rise_int_t86 * rise_int_t85;
+                let lyapunov_dot_t122 = -60.0 * rise_int_t87;
+                let lyapunov_dot_t123 = lyapunov_dot_t121 + lyapunov_dot_t122;
+                let lyapunov_dot_t124 = rise_t108 * rise_int_t87;
+                let lyapunov_dot_t125 = -8.0 * lyapunov_dot_t124;
+                let rise_int_t88 = rise_int_t85 * rise_int_t85;
+                let lyapunov_dot_t126 = lyapunov_dot_t125 - rise_int_t88;
+                let lyapunov_dot_t127 = -7.5 * lyapunov_dot_t126;
+                let lyapunov_dot_t128 = lyapunov_dot_t123 + lyapunov_dot_t127;
+                let lyapunov_dot_t129 = rise_int_t84 * rise_int_t87;
+                let lyapunov_dot_t130 = -8.0 * lyapunov_dot_t129;
+                let rise_int_t89 = rise_t108 * rise_int_t88;
+                let lyapunov_dot_t131 = -2.0 * rise_int_t89;
+                let lyapunov_dot_t132 = lyapunov_dot_t131 + lyapunov_dot_t130;
+                let lyapunov_dot_t133 = 3.5 * lyapunov_dot_t132;
+                let lyapunov_dot_t134 = lyapunov_dot_t128 + lyapunov_dot_t133;
+                let lyapunov_dot_t135 = rise_int_t86 * rise_int_t87;
+                let lyapunov_dot_t136 = -8.0 * lyapunov_dot_t135;
+                let rise_int_t90 = rise_int_t84 * rise_int_t88;
+                let lyapunov_dot_t137 = -3.0 * rise_int_t90;
+                let lyapunov_dot_t138 = lyapunov_dot_t137 + lyapunov_dot_t136;
+                let lyapunov_dot_t139 = -0.6363636363636364 * lyapunov_dot_t138;
+                let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
+                let rise_int_t91 = 0.5 * rise_t108;
+                let rise_int_t92 = 0.125 + rise_int_t91;
+                let rise_int_t93 = 0.5 * rise_int_t84;
+                let rise_int_t94 = rise_int_t92 + rise_int_t93;
+                let rise_int_t95 = -3.0 * rise_int_t87;
+                let rise_int_t96 = rise_int_t94 + rise_int_t95;
+                let rise_int_t97 = 7.5 * rise_int_t88;
+                let rise_int_t98 = rise_int_t96 + rise_int_t97;
+                let rise_int_t99 = -7.5 * rise_int_t89;
+                let rise_int_t100 = rise_int_t98 + rise_int_t99;
+                let rise_int_t101 = 3.5 * rise_int_t90;
+                let rise_int_t102 = rise_int_t100 + rise_int_t101;
+                let rise_int_t103 = rise_int_t86 * rise_int_t88;
+                let rise_int_t104 = -0.6363636363636364 * rise_int_t103;
+                let rise_int_5 = rise_int_t102 + rise_int_t104;
                 let rise_t121 = rise_t112 * rise_t120;
                 let rise_9 = 1.0 - rise_t121;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t66 = rise_t109 * rise_t111;
-                let u_d_sigma_t67 = 2.0 * u_d_sigma_t66;
-                let u_d_sigma_t68 = rise_t109 * rise_t110;
-                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t68;
-                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
-                let u_d_sigma_t71 = u_d_sigma_t67 + u_d_sigma_t70;
-                let u_d_sigma_t72 = rise_t120 * u_d_sigma_t71;
-                let u_d_sigma_t73 = -7.0 * rise_t108;
-                let u_d_sigma_t74 = u_d_sigma_t73 - rise_t114;
-                let u_d_sigma_t75 = rise_t108 * u_d_sigma_t74;
-                let u_d_sigma_t76 = u_d_sigma_t75 - rise_t116;
-                let u_d_sigma_t77 = rise_t108 * u_d_sigma_t76;
-                let u_d_sigma_t78 = u_d_sigma_t77 - rise_t118;
-                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t78;
-                let u_d_sigma_t80 = u_d_sigma_t72 + u_d_sigma_t79;
-                let rise_int_t84 = 0.5 * rise_t108;
-                let rise_int_t85 = 0.125 + rise_int_t84;
-                let rise_int_t86 = rise_t108 * rise_t108;
-                let rise_int_t87 = 0.5 * rise_int_t86;
-                let rise_int_t88 = rise_int_t85 + rise_int_t87;
-                let rise_int_t89 = rise_t108 * rise_int_t86;
-                let rise_int_t90 = rise_int_t86 * rise_int_t86;
-                let rise_int_t91 = rise_int_t89 * rise_int_t90;
-                let rise_int_t92 = -3.0 * rise_int_t91;
-                let rise_int_t93 = rise_int_t88 + rise_int_t92;
-                let rise_int_t94 = rise_int_t90 * rise_int_t90;
-                let rise_int_t95 = 7.5 * rise_int_t94;
-                let rise_int_t96 = rise_int_t93 + rise_int_t95;
-                let rise_int_t97 = rise_t108 * rise_int_t94;
-                let rise_int_t98 = -7.5 * rise_int_t97;
-                let rise_int_t99 = rise_int_t96 + rise_int_t98;
-                let rise_int_t100 = rise_int_t86 * rise_int_t94;
-                let rise_int_t101 = 3.5 * rise_int_t100;
-                let rise_int_t102 = rise_int_t99 + rise_int_t101;
-                let rise_int_t103 = rise_int_t89 * rise_int_t94;
-                let rise_int_t104 = -0.6363636363636364 * rise_int_t103;
-                let rise_int_5 = rise_int_t102 + rise_int_t104;
-                let force_dot_t228 = u_d_sigma_t71 * u_d_sigma_t78;
-                let force_dot_t229 = rise_t109 * u_d_sigma_t68;
-                let force_dot_t230 = 4.0 * force_dot_t229;
-                let force_dot_t231 = rise_t111 + force_dot_t230;
-                let force_dot_t232 = 2.0 * force_dot_t231;
-                let force_dot_t233 = 2.0 * force_dot_t229;
-                let force_dot_t234 = 3.0 * rise_t111;
-                let force_dot_t235 = force_dot_t233 + force_dot_t234;
-                let force_dot_t236 = 4.0 * force_dot_t235;
-                let force_dot_t237 = force_dot_t232 + force_dot_t236;
-                let force_dot_t238 = rise_t120 * force_dot_t237;
-                let force_dot_t239 = force_dot_t228 + force_dot_t238;
-                let force_dot_t240 = 14.0 * rise_t108;
-                let force_dot_t241 = force_dot_t240 - u_d_sigma_t74;
-                let force_dot_t242 = force_dot_t241 - u_d_sigma_t74;
-                let force_dot_t243 = rise_t108 * force_dot_t242;
-                let force_dot_t244 = force_dot_t243 - u_d_sigma_t76;
-                let force_dot_t245 = force_dot_t244 - u_d_sigma_t76;
-                let force_dot_t246 = rise_t112 * force_dot_t245;
-                let force_dot_t247 = force_dot_t228 + force_dot_t246;
-                let force_dot_t248 = force_dot_t239 + force_dot_t247;
-                let lyapunov_dot_t114 = -0.5 - rise_t108;
-                let lyapunov_dot_t115 = rise_int_t86 * rise_int_t90;
-                let lyapunov_dot_t116 = -3.0 * lyapunov_dot_t115;
-                let lyapunov_dot_t117 = rise_int_t89 * rise_int_t89;
-                let lyapunov_dot_t118 = -4.0 * lyapunov_dot_t117;
-                let lyapunov_dot_t119 = lyapunov_dot_t116 + lyapunov_dot_t118;
-                let lyapunov_dot_t120 = -3.0 * lyapunov_dot_t119;
-                let lyapunov_dot_t121 = lyapunov_dot_t114 + lyapunov_dot_t120;
-                let lyapunov_dot_t122 = -60.0 * rise_int_t91;
-                let lyapunov_dot_t123 = lyapunov_dot_t121 + lyapunov_dot_t122;
-                let lyapunov_dot_t124 = rise_t108 * rise_int_t91;
-                let lyapunov_dot_t125 = -8.0 * lyapunov_dot_t124;
-                let lyapunov_dot_t126 = lyapunov_dot_t125 - rise_int_t94;
-                let lyapunov_dot_t127 = -7.5 * lyapunov_dot_t126;
-                let lyapunov_dot_t128 = lyapunov_dot_t123 + lyapunov_dot_t127;
-                let lyapunov_dot_t129 = -2.0 * rise_int_t97;
-                let lyapunov_dot_t130 = rise_int_t86 * rise_int_t91;
-                let lyapunov_dot_t131 = -8.0 * lyapunov_dot_t130;
-                let lyapunov_dot_t132 = lyapunov_dot_t129 + lyapunov_dot_t131;
-                let lyapunov_dot_t133 = 3.5 * lyapunov_dot_t132;
-                let lyapunov_dot_t134 = lyapunov_dot_t128 + lyapunov_dot_t133;
-                let lyapunov_dot_t135 = -3.0 * rise_int_t100;
-                let lyapunov_dot_t136 = rise_int_t89 * rise_int_t91;
-                let lyapunov_dot_t137 = -8.0 * lyapunov_dot_t136;
-                let lyapunov_dot_t138 = lyapunov_dot_t135 + lyapunov_dot_t137;
-                let lyapunov_dot_t139 = -0.6363636363636364 * lyapunov_dot_t138;
-                let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
-                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t248, lyapunov_dot_t140)
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t226, lyapunov_dot_t140)
             } else {
-                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168): (f64, f64, f64, f64, f64) = if e_p_1 <= 0.5 {
-                    let sigma_int_t15 = e_p_1 * e_p_1;
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250, lyapunov_dot_t168): (f64, f64, f64, f64, f64) = if e_p_2 <= 0.5 {
+                    let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_2, 1.0, sigma_int_t16, 0.0, e_p_2)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167): (f64, f64, f64, f64, f64) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t122 = 1.0 - switch_6;
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249, lyapunov_dot_t167): (f64, f64, f64, f64, f64) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t122 = 1.0 - switch_10;
                         let rise_t123 = rise_t122 * rise_t122;
+                        let u_d_sigma_t81 = rise_t122 * rise_t123;
+                        let force_dot_t227 = rise_t122 * u_d_sigma_t81;
+                        let force_dot_t228 = -2.0 * force_dot_t227;
                         let rise_t124 = rise_t123 * rise_t123;
-                        let rise_t125 = rise_t123 * rise_t124;
-                        let rise_t126 = 7.0 * switch_6;
-                        let rise_t127 = 7.0 + rise_t126;
-                        let rise_t128 = switch_6 * rise_t127;
-                        let rise_t129 = 4.5 + rise_t128;
-                        let rise_t130 = switch_6 * rise_t129;
-                        let rise_t131 = 2.0 + rise_t130;
-                        let rise_t132 = switch_6 * rise_t131;
-                        let rise_t133 = 0.5 + rise_t132;
-                        let rise_t134 = rise_t125 * rise_t133;
-                        let rise_10 = 1.0 - rise_t134;
-                        let u_d_sigma_t81 = rise_t122 * rise_t124;
-                        let u_d_sigma_t82 = -2.0 * u_d_sigma_t81;
-                        let u_d_sigma_t83 = rise_t122 * rise_t123;
-                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t83;
+                        let force_dot_t229 = -3.0 * rise_t124;
+                        let force_dot_t230 = force_dot_t228 + force_dot_t229;
+                        let force_dot_t231 = -4.0 * force_dot_t227;
+                        let force_dot_t232 = force_dot_t231 - rise_t124;
+                        let force_dot_t233 = -2.0 * force_dot_t232;
+                        let force_dot_t234 = -4.0 * force_dot_t230;
+                        let force_dot_t235 = force_dot_t233 + force_dot_t234;
+                        let u_d_sigma_t82 = rise_t122 * rise_t124;
+                        let u_d_sigma_t83 = -2.0 * u_d_sigma_t82;
+                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t81;
                         let u_d_sigma_t85 = -4.0 * u_d_sigma_t84;
-                        let u_d_sigma_t86 = u_d_sigma_t82 + u_d_sigma_t85;
-                        let u_d_sigma_t87 = rise_t133 * u_d_sigma_t86;
-                        let u_d_sigma_t88 = rise_t126 + rise_t127;
-                        let u_d_sigma_t89 = switch_6 * u_d_sigma_t88;
-                        let u_d_sigma_t90 = rise_t129 + u_d_sigma_t89;
-                        let u_d_sigma_t91 = switch_6 * u_d_sigma_t90;
-                        let u_d_sigma_t92 = rise_t131 + u_d_sigma_t91;
-                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t92;
-                        let u_d_sigma_t94 = u_d_sigma_t87 + u_d_sigma_t93;
-                        let u_d_sigma_t95 = -u_d_sigma_t94;
-                        let rise_int_t105 = 0.5 * switch_6;
-                        let rise_int_t106 = 0.125 + rise_int_t105;
-                        let rise_int_t107 = switch_6 * switch_6;
-                        let rise_int_t108 = 0.5 * rise_int_t107;
-                        let rise_int_t109 = rise_int_t106 + rise_int_t108;
-                        let rise_int_t110 = switch_6 * rise_int_t107;
-                        let rise_int_t111 = rise_int_t107 * rise_int_t107;
-                        let rise_int_t112 = rise_int_t110 * rise_int_t111;
-                        let rise_int_t113 = -3.0 * rise_int_t112;
-                        let rise_int_t114 = rise_int_t109 + rise_int_t113;
-                        let rise_int_t115 = rise_int_t111 * rise_int_t111;
-                        let rise_int_t116 = 7.5 * rise_int_t115;
-                        let rise_int_t117 = rise_int_t114 + rise_int_t116;
-                        let rise_int_t118 = switch_6 * rise_int_t115;
-                        let rise_int_t119 = -7.5 * rise_int_t118;
-                        let rise_int_t120 = rise_int_t117 + rise_int_t119;
-                        let rise_int_t121 = rise_int_t107 * rise_int_t115;
-                        let rise_int_t122 = 3.5 * rise_int_t121;
-                        let rise_int_t123 = rise_int_t120 + rise_int_t122;
-                        let rise_int_t124 = rise_int_t110 * rise_int_t115;
-                        let rise_int_t125 = -0.6363636363636364 * rise_int_t124;
-                        let rise_int_6 = rise_int_t123 + rise_int_t125;
-                        let force_dot_t249 = u_d_sigma_t86 * u_d_sigma_t92;
-                        let force_dot_t250 = rise_t122 * u_d_sigma_t83;
-                        let force_dot_t251 = -4.0 * force_dot_t250;
-                        let force_dot_t252 = force_dot_t251 - rise_t124;
-                        let force_dot_t253 = -2.0 * force_dot_t252;
-                        let force_dot_t254 = -2.0 * force_dot_t250;
-                        let force_dot_t255 = -3.0 * rise_t124;
-                        let force_dot_t256 = force_dot_t254 + force_dot_t255;
-                        let force_dot_t257 = -4.0 * force_dot_t256;
-                        let force_dot_t258 = force_dot_t253 + force_dot_t257;
-                        let force_dot_t259 = rise_t133 * force_dot_t258;
-                        let force_dot_t260 = force_dot_t249 + force_dot_t259;
-                        let force_dot_t261 = 14.0 * switch_6;
-                        let force_dot_t262 = u_d_sigma_t88 + force_dot_t261;
-                        let force_dot_t263 = u_d_sigma_t88 + force_dot_t262;
-                        let force_dot_t264 = switch_6 * force_dot_t263;
-                        let force_dot_t265 = u_d_sigma_t90 + force_dot_t264;
-                        let force_dot_t266 = u_d_sigma_t90 + force_dot_t265;
-                        let force_dot_t267 = rise_t125 * force_dot_t266;
-                        let force_dot_t268 = force_dot_t249 + force_dot_t267;
-                        let force_dot_t269 = force_dot_t260 + force_dot_t268;
-                        let force_dot_t270 = -force_dot_t269;
-                        let lyapunov_dot_t141 = rise_int_t107 * rise_int_t111;
+                        let u_d_sigma_t86 = u_d_sigma_t83 + u_d_sigma_t85;
+                        let rise_t125 = rise_t123 * rise_t124;
+                        let rise_t126 = 7.0 * switch_10;
+                        let rise_t127 = 7.0 + rise_t126;
+                        let u_d_sigma_t87 = rise_t126 + rise_t127;
+                        let force_dot_t236 = 14.0 * switch_10;
+                        let force_dot_t237 = u_d_sigma_t87 + force_dot_t236;
+                        let force_dot_t238 = u_d_sigma_t87 + force_dot_t237;
+                        let rise_t128 = switch_10 * rise_t127;
+                        let rise_t129 = 4.5 + rise_t128;
+                        let u_d_sigma_t88 = switch_10 * u_d_sigma_t87;
+                        let u_d_sigma_t89 = rise_t129 + u_d_sigma_t88;
+                        let force_dot_t239 = switch_10 * force_dot_t238;
+                        let force_dot_t240 = u_d_sigma_t89 + force_dot_t239;
+                        let force_dot_t241 = u_d_sigma_t89 + force_dot_t240;
+                        let force_dot_t242 = rise_t125 * force_dot_t241;
+                        let u_d_sigma_t90 = switch_10 * u_d_sigma_t89;
+                        let rise_t130 = switch_10 * rise_t129;
+                        let rise_t131 = 2.0 + rise_t130;
+                        let u_d_sigma_t91 = rise_t131 + u_d_sigma_t90;
+                        let force_dot_t243 = u_d_sigma_t86 * u_d_sigma_t91;
+                        let force_dot_t244 = force_dot_t243 + force_dot_t242;
+                        let rise_t132 = switch_10 * rise_t131;
+                        let rise_t133 = 0.5 + rise_t132;
+                        let force_dot_t245 = rise_t133 * force_dot_t235;
+                        let force_dot_t246 = force_dot_t243 + force_dot_t245;
+                        let force_dot_t247 = force_dot_t246 + force_dot_t244;
+                        let rise_int_t105 = switch_10 * switch_10;
+                        let rise_int_t106 = rise_int_t105 * rise_int_t105;
+                        let lyapunov_dot_t141 = rise_int_t105 * rise_int_t106;
                         let lyapunov_dot_t142 = 3.0 * lyapunov_dot_t141;
-                        let lyapunov_dot_t143 = rise_int_t110 * rise_int_t110;
+                        let rise_int_t107 = switch_10 * rise_int_t105;
+                        let lyapunov_dot_t143 = rise_int_t107 * rise_int_t107;
                         let lyapunov_dot_t144 = 4.0 * lyapunov_dot_t143;
                         let lyapunov_dot_t145 = lyapunov_dot_t142 + lyapunov_dot_t144;
                         let lyapunov_dot_t146 = -3.0 * lyapunov_dot_t145;
-                        let lyapunov_dot_t147 = e_p_1 + lyapunov_dot_t146;
-                        let lyapunov_dot_t148 = 60.0 * rise_int_t112;
+                        let lyapunov_dot_t147 = e_p_2 + lyapunov_dot_t146;
+                        let rise_int_t108 = rise_int_t107 * rise_int_t106;
+                        let lyapunov_dot_t148 = 60.0 * rise_int_t108;
                         let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-                        let lyapunov_dot_t150 = switch_6 * rise_int_t112;
+                        let lyapunov_dot_t150 = switch_10 * rise_int_t108;
                         let lyapunov_dot_t151 = 8.0 * lyapunov_dot_t150;
-                        let lyapunov_dot_t152 = rise_int_t115 + lyapunov_dot_t151;
+                        let rise_int_t109 = rise_int_t106 * rise_int_t106;
+                        let lyapunov_dot_t152 = rise_int_t109 + lyapunov_dot_t151;
                         let lyapunov_dot_t153 = -7.5 * lyapunov_dot_t152;
                         let lyapunov_dot_t154 = lyapunov_dot_t149 + lyapunov_dot_t153;
-                        let lyapunov_dot_t155 = 2.0 * rise_int_t118;
-                        let lyapunov_dot_t156 = rise_int_t107 * rise_int_t112;
-                        let lyapunov_dot_t157 = 8.0 * lyapunov_dot_t156;
-                        let lyapunov_dot_t158 = lyapunov_dot_t155 + lyapunov_dot_t157;
+                        let lyapunov_dot_t155 = rise_int_t105 * rise_int_t108;
+                        let lyapunov_dot_t156 = 8.0 * lyapunov_dot_t155;
+                        let rise_int_t110 = switch_10 * rise_int_t109;
+                        let lyapunov_dot_t157 = 2.0 * rise_int_t110;
+                        let lyapunov_dot_t158 = lyapunov_dot_t157 + lyapunov_dot_t156;
                         let lyapunov_dot_t159 = 3.5 * lyapunov_dot_t158;
                         let lyapunov_dot_t160 = lyapunov_dot_t154 + lyapunov_dot_t159;
-                        let lyapunov_dot_t161 = 3.0 * rise_int_t121;
-                        let lyapunov_dot_t162 = rise_int_t110 * rise_int_t112;
-                        let lyapunov_dot_t163 = 8.0 * lyapunov_dot_t162;
-                        let lyapunov_dot_t164 = lyapunov_dot_t161 + lyapunov_dot_t163;
+                        let lyapunov_dot_t161 = rise_int_t107 * rise_int_t108;
+                        let lyapunov_dot_t162 = 8.0 * lyapunov_dot_t161;
+                        let rise_int_t111 = rise_int_t105 * rise_int_t109;
+                        let lyapunov_dot_t163 = 3.0 * rise_int_t111;
+                        let lyapunov_dot_t164 = lyapunov_dot_t163 + lyapunov_dot_t162;
                         let lyapunov_dot_t165 = -0.6363636363636364 * lyapunov_dot_t164;
                         let lyapunov_dot_t166 = lyapunov_dot_t160 + lyapunov_dot_t165;
-                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t270, lyapunov_dot_t166)
+                        let u_d_sigma_t92 = rise_t133 * u_d_sigma_t86;
+                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t91;
+                        let u_d_sigma_t94 = u_d_sigma_t92 + u_d_sigma_t93;
+                        let rise_int_t112 = 0.5 * switch_10;
+                        let rise_int_t113 = 0.125 + rise_int_t112;
+                        let rise_int_t114 = 0.5 * rise_int_t105;
+                        let rise_int_t115 = rise_int_t113 + rise_int_t114;
+                        let rise_int_t116 = -3.0 * rise_int_t108;
+                        let rise_int_t117 = rise_int_t115 + rise_int_t116;
+                        let rise_int_t118 = 7.5 * rise_int_t109;
+                        let rise_int_t119 = rise_int_t117 + rise_int_t118;
+                        let rise_int_t120 = -7.5 * rise_int_t110;
+                        let rise_int_t121 = rise_int_t119 + rise_int_t120;
+                        let rise_int_t122 = 3.5 * rise_int_t111;
+                        let rise_int_t123 = rise_int_t121 + rise_int_t122;
+                        let rise_int_t124 = rise_int_t107 * rise_int_t109;
+                        let rise_int_t125 = -0.6363636363636364 * rise_int_t124;
+                        let rise_int_6 = rise_int_t123 + rise_int_t125;
+                        let rise_t134 = rise_t125 * rise_t133;
+                        let force_dot_t248 = -force_dot_t247;
+                        let u_d_sigma_t95 = -u_d_sigma_t94;
+                        let rise_10 = 1.0 - rise_t134;
+                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t248, lyapunov_dot_t166)
                     } else {
-                        let sigma_int_t17 = e_p_1 - 0.5113636363636364;
+                        let sigma_int_t17 = e_p_2 - 0.5113636363636364;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
-                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167)
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249, lyapunov_dot_t167)
                 };
-                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168)
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250, lyapunov_dot_t168)
             };
-            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169)
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251, lyapunov_dot_t169)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
+        let e_v_2 = state.v[2] - p_star[1][2];
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f64, f64, f64) = if e_v_2 < -1.0 {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t18 = switch_24 * switch_24;
+            let u_d_omega_t32 = switch_24 * omega_5_excess_t18;
+            let force_dot_t253 = switch_24 * u_d_omega_t32;
+            let force_dot_t254 = 2.0 * force_dot_t253;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let force_dot_t255 = 3.0 * omega_5_excess_t19;
+            let force_dot_t256 = force_dot_t254 + force_dot_t255;
+            let force_dot_t257 = 4.0 * force_dot_t253;
+            let force_dot_t258 = omega_5_excess_t19 + force_dot_t257;
+            let force_dot_t259 = 2.0 * force_dot_t258;
+            let force_dot_t260 = 4.0 * force_dot_t256;
+            let force_dot_t261 = force_dot_t259 + force_dot_t260;
+            let u_d_omega_t33 = switch_24 * omega_5_excess_t19;
+            let u_d_omega_t34 = 2.0 * u_d_omega_t33;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t32;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t34 + u_d_omega_t36;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let u_d_omega_t38 = -0.001388888888888889 * u_d_omega_t37;
+            let force_dot_t262 = -0.001388888888888889 * force_dot_t261;
+            let omega_5_excess_t21 = -0.001388888888888889 * omega_5_excess_t20;
+            (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
+        } else {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f64, f64, f64) = if e_v_2 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t22 = switch_25 * switch_25;
+                let u_d_omega_t39 = switch_25 * omega_5_excess_t22;
+                let force_dot_t263 = switch_25 * u_d_omega_t39;
+                let force_dot_t264 = 2.0 * force_dot_t263;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let force_dot_t265 = 3.0 * omega_5_excess_t23;
+                let force_dot_t266 = force_dot_t264 + force_dot_t265;
+                let force_dot_t267 = 4.0 * force_dot_t263;
+                let force_dot_t268 = omega_5_excess_t23 + force_dot_t267;
+                let force_dot_t269 = 2.0 * force_dot_t268;
+                let force_dot_t270 = 4.0 * force_dot_t266;
+                let force_dot_t271 = force_dot_t269 + force_dot_t270;
+                let u_d_omega_t40 = switch_25 * omega_5_excess_t23;
+                let u_d_omega_t41 = 2.0 * u_d_omega_t40;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t39;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t41 + u_d_omega_t43;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let u_d_omega_t45 = 0.001388888888888889 * u_d_omega_t44;
+                let force_dot_t272 = 0.001388888888888889 * force_dot_t271;
+                let omega_5_excess_t25 = 0.001388888888888889 * omega_5_excess_t24;
+                (omega_5_excess_t25, u_d_omega_t45, force_dot_t272)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_dot_t273)
+        };
+        let u_omega_3 = e_v_2 + omega_5_excess_3;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
         let psi_t11 = 1.0 / psi_t10;
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_3: f64 = if psi_c2 {
             1.0
         } else {
             psi_t14
         };
-        let force_t20 = params.k * psi_3;
-        let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
-        let u_omega_3 = e_v_1 + omega_5_excess_3;
-        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let force_t16 = params.k * psi_3;
+        let force_t17 = u_sigma_3 * force_t16;
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t17 * force_t18;
         let (sigma_3, force_dot_t308): (f64, f64) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -7399,69 +7398,69 @@ pub mod bounded_c5 {
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
                 let rise_t138 = rise_t137 * rise_t137;
-                let rise_t139 = rise_t137 * rise_t138;
-                let rise_t140 = 7.0 * rise_t135;
-                let rise_t141 = 7.0 + rise_t140;
-                let rise_t142 = rise_t135 * rise_t141;
-                let rise_t143 = 4.5 + rise_t142;
-                let rise_t144 = rise_t135 * rise_t143;
-                let rise_t145 = 2.0 + rise_t144;
-                let rise_t146 = rise_t135 * rise_t145;
-                let rise_t147 = 0.5 + rise_t146;
-                let rise_t148 = rise_t139 * rise_t147;
-                let rise_11 = 1.0 - rise_t148;
-                let sigma_t8 = -rise_11;
                 let force_dot_t275 = rise_t136 * rise_t138;
                 let force_dot_t276 = 2.0 * force_dot_t275;
                 let force_dot_t277 = rise_t136 * rise_t137;
                 let force_dot_t278 = rise_t137 * force_dot_t277;
                 let force_dot_t279 = 4.0 * force_dot_t278;
                 let force_dot_t280 = force_dot_t276 + force_dot_t279;
-                let force_dot_t281 = rise_t147 * force_dot_t280;
-                let force_dot_t282 = -7.0 * rise_t135;
-                let force_dot_t283 = force_dot_t282 - rise_t141;
-                let force_dot_t284 = rise_t135 * force_dot_t283;
-                let force_dot_t285 = force_dot_t284 - rise_t143;
-                let force_dot_t286 = rise_t135 * force_dot_t285;
-                let force_dot_t287 = force_dot_t286 - rise_t145;
-                let force_dot_t288 = rise_t139 * force_dot_t287;
-                let force_dot_t289 = force_dot_t281 + force_dot_t288;
+                let rise_t139 = rise_t137 * rise_t138;
+                let rise_t140 = 7.0 * rise_t135;
+                let rise_t141 = 7.0 + rise_t140;
+                let force_dot_t281 = -7.0 * rise_t135;
+                let force_dot_t282 = force_dot_t281 - rise_t141;
+                let rise_t142 = rise_t135 * rise_t141;
+                let rise_t143 = 4.5 + rise_t142;
+                let force_dot_t283 = rise_t135 * force_dot_t282;
+                let force_dot_t284 = force_dot_t283 - rise_t143;
+                let force_dot_t285 = rise_t135 * force_dot_t284;
+                let rise_t144 = rise_t135 * rise_t143;
+                let rise_t145 = 2.0 + rise_t144;
+                let force_dot_t286 = force_dot_t285 - rise_t145;
+                let rise_t146 = rise_t135 * rise_t145;
+                let rise_t147 = 0.5 + rise_t146;
+                let force_dot_t287 = rise_t147 * force_dot_t280;
+                let force_dot_t288 = rise_t139 * force_dot_t286;
+                let force_dot_t289 = force_dot_t287 + force_dot_t288;
+                let rise_t148 = rise_t139 * rise_t147;
+                let rise_11 = 1.0 - rise_t148;
+                let sigma_t8 = -rise_11;
                 (sigma_t8, force_dot_t289)
             } else {
                 let (sigma_t10, force_dot_t306): (f64, f64) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t305): (f64, f64) = if lyapunov_z_3 <= 1.5 {
-                        let switch_22 = lyapunov_z_3 - 0.5;
-                        let rise_t149 = 1.0 - switch_22;
+                        let switch_28 = lyapunov_z_3 - 0.5;
+                        let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
                         let rise_t151 = rise_t150 * rise_t150;
-                        let rise_t152 = rise_t150 * rise_t151;
-                        let rise_t153 = 7.0 * switch_22;
-                        let rise_t154 = 7.0 + rise_t153;
-                        let rise_t155 = switch_22 * rise_t154;
-                        let rise_t156 = 4.5 + rise_t155;
-                        let rise_t157 = switch_22 * rise_t156;
-                        let rise_t158 = 2.0 + rise_t157;
-                        let rise_t159 = switch_22 * rise_t158;
-                        let rise_t160 = 0.5 + rise_t159;
-                        let rise_t161 = rise_t152 * rise_t160;
-                        let rise_12 = 1.0 - rise_t161;
                         let force_dot_t290 = rise_t149 * rise_t151;
                         let force_dot_t291 = -2.0 * force_dot_t290;
                         let force_dot_t292 = rise_t149 * rise_t150;
                         let force_dot_t293 = rise_t150 * force_dot_t292;
                         let force_dot_t294 = -4.0 * force_dot_t293;
                         let force_dot_t295 = force_dot_t291 + force_dot_t294;
-                        let force_dot_t296 = rise_t160 * force_dot_t295;
-                        let force_dot_t297 = rise_t153 + rise_t154;
-                        let force_dot_t298 = switch_22 * force_dot_t297;
-                        let force_dot_t299 = rise_t156 + force_dot_t298;
-                        let force_dot_t300 = switch_22 * force_dot_t299;
-                        let force_dot_t301 = rise_t158 + force_dot_t300;
-                        let force_dot_t302 = rise_t152 * force_dot_t301;
-                        let force_dot_t303 = force_dot_t296 + force_dot_t302;
+                        let rise_t152 = rise_t150 * rise_t151;
+                        let rise_t153 = 7.0 * switch_28;
+                        let rise_t154 = 7.0 + rise_t153;
+                        let force_dot_t296 = rise_t153 + rise_t154;
+                        let rise_t155 = switch_28 * rise_t154;
+                        let rise_t156 = 4.5 + rise_t155;
+                        let force_dot_t297 = switch_28 * force_dot_t296;
+                        let force_dot_t298 = rise_t156 + force_dot_t297;
+                        let force_dot_t299 = switch_28 * force_dot_t298;
+                        let rise_t157 = switch_28 * rise_t156;
+                        let rise_t158 = 2.0 + rise_t157;
+                        let force_dot_t300 = rise_t158 + force_dot_t299;
+                        let rise_t159 = switch_28 * rise_t158;
+                        let rise_t160 = 0.5 + rise_t159;
+                        let force_dot_t301 = rise_t160 * force_dot_t295;
+                        let force_dot_t302 = rise_t152 * force_dot_t300;
+                        let force_dot_t303 = force_dot_t301 + force_dot_t302;
+                        let rise_t161 = rise_t152 * rise_t160;
                         let force_dot_t304 = -force_dot_t303;
+                        let rise_12 = 1.0 - rise_t161;
                         (rise_12, force_dot_t304)
                     } else {
                         (1.0, 0.0)
@@ -7472,300 +7471,301 @@ pub mod bounded_c5 {
             };
             (sigma_t11, force_dot_t307)
         };
-        let force_t23 = sigma_3 + force_t22;
-        let force_t24 = force_t23 + force_t19;
-        let force_1 = p_star[2][1] - force_t24;
+        let force_t20 = sigma_3 + force_t19;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t18 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
+        let thrust_t3 = state.rot[8] * force_2;
+        let thrust = thrust_t2 + thrust_t3;
+        let force_dot_t309 = state.rot[8] * thrust;
+        let force_dot_t310 = force_dot_t309 - params.g;
+        let force_dot_t311 = force_dot_t310 - p_star[2][2];
+        let force_dot_t312 = u_d_omega_t47 * force_dot_t311;
+        let force_dot_t322: f64 = if psi_c2 {
+            0.0
+        } else {
+            let force_dot_t313 = psi_t11 * psi_t11;
+            let force_dot_t314 = force_t21 + force_dot_t311;
+            let force_dot_t315 = force_dot_t313 * force_dot_t314;
+            let force_dot_t316 = omega_5_excess_3 * force_dot_t315;
+            let force_dot_t317 = psi_t11 * force_dot_t312;
+            let force_dot_t318 = force_dot_t317 - force_dot_t316;
+            let force_dot_t319 = psi_t14 * psi_t14;
+            let force_dot_t320 = force_dot_t319 * force_dot_t318;
+            let force_dot_t321 = -force_dot_t320;
+            force_dot_t321
+        };
+        let force_dot_t323 = state.rot[5] * thrust;
+        let force_dot_t324 = force_dot_t323 - p_star[2][1];
+        let force_dot_t325 = u_d_omega_t31 * force_dot_t324;
+        let force_dot_t335: f64 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t326 = psi_t6 * psi_t6;
+            let force_dot_t327 = force_t13 + force_dot_t324;
+            let force_dot_t328 = force_dot_t326 * force_dot_t327;
+            let force_dot_t329 = omega_5_excess_2 * force_dot_t328;
+            let force_dot_t330 = psi_t6 * force_dot_t325;
+            let force_dot_t331 = force_dot_t330 - force_dot_t329;
+            let force_dot_t332 = psi_t9 * psi_t9;
+            let force_dot_t333 = force_dot_t332 * force_dot_t331;
+            let force_dot_t334 = -force_dot_t333;
+            force_dot_t334
+        };
+        let force_dot_t336 = state.rot[2] * thrust;
+        let force_dot_t337 = force_dot_t336 - p_star[2][0];
+        let force_dot_t338 = u_d_omega_t15 * force_dot_t337;
+        let force_dot_t348: f64 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t339 = psi_t1 * psi_t1;
+            let force_dot_t340 = force_t5 + force_dot_t337;
+            let force_dot_t341 = force_dot_t339 * force_dot_t340;
+            let force_dot_t342 = omega_5_excess * force_dot_t341;
+            let force_dot_t343 = psi_t1 * force_dot_t338;
+            let force_dot_t344 = force_dot_t343 - force_dot_t342;
+            let force_dot_t345 = psi_t4 * psi_t4;
+            let force_dot_t346 = force_dot_t345 * force_dot_t344;
+            let force_dot_t347 = -force_dot_t346;
+            force_dot_t347
+        };
+        let force_dot_t349 = params.k * force_dot_t348;
+        let force_dot_t350 = u_sigma * force_dot_t349;
+        let force_dot_t351 = force_t0 * force_t5;
+        let force_dot_t352 = force_dot_t351 + force_dot_t350;
+        let force_dot_t353 = force_dot_t68 * force_dot_t337;
+        let force_dot_t354 = force_t2 * force_t2;
+        let force_dot_t355 = force_dot_t354 * force_dot_t353;
+        let force_dot_t356 = force_t2 * force_dot_t352;
+        let force_dot_t357 = force_t1 * force_dot_t355;
+        let force_dot_t358 = force_dot_t356 - force_dot_t357;
+        let force_dot_t359 = force_dot_t337 + force_dot_t338;
+        let force_dot_t360 = force_t5 + force_dot_t359;
+        let force_dot_t361 = force_dot_t102 * force_dot_t360;
+        let force_dot_t362 = force_dot_t361 + force_dot_t358;
+        let force_dot_t363 = force_t5 * force_dot_t355;
+        let force_dot_t364 = u_d_sigma * force_dot_t337;
+        let force_dot_t365 = e_v_0 * force_dot_t46;
+        let force_dot_t366 = e_v_0 * force_dot_t365;
+        let force_dot_t367 = force_dot_t366 + force_dot_t364;
+        let force_dot_t368 = force_t2 * force_dot_t367;
+        let force_dot_t369 = force_dot_t368 - force_dot_t363;
+        let force_dot_t370 = force_dot_t362 + force_dot_t369;
+        let force_dot_t371 = params.k * force_dot_t335;
+        let force_dot_t372 = u_sigma_2 * force_dot_t371;
+        let force_dot_t373 = force_t8 * force_t13;
+        let force_dot_t374 = force_dot_t373 + force_dot_t372;
+        let force_dot_t375 = force_dot_t171 * force_dot_t324;
+        let force_dot_t376 = force_t10 * force_t10;
+        let force_dot_t377 = force_dot_t376 * force_dot_t375;
+        let force_dot_t378 = force_t10 * force_dot_t374;
+        let force_dot_t379 = force_t9 * force_dot_t377;
+        let force_dot_t380 = force_dot_t378 - force_dot_t379;
+        let force_dot_t381 = force_dot_t324 + force_dot_t325;
+        let force_dot_t382 = force_t13 + force_dot_t381;
+        let force_dot_t383 = force_dot_t205 * force_dot_t382;
+        let force_dot_t384 = force_dot_t383 + force_dot_t380;
+        let force_dot_t385 = force_t13 * force_dot_t377;
+        let force_dot_t386 = u_d_sigma_2 * force_dot_t324;
+        let force_dot_t387 = e_v_1 * force_dot_t149;
+        let force_dot_t388 = e_v_1 * force_dot_t387;
+        let force_dot_t389 = force_dot_t388 + force_dot_t386;
+        let force_dot_t390 = force_t10 * force_dot_t389;
+        let force_dot_t391 = force_dot_t390 - force_dot_t385;
+        let force_dot_t392 = force_dot_t384 + force_dot_t391;
+        let force_dot_1 = p_star[3][1] - force_dot_t392;
+        let force_dot_0 = p_star[3][0] - force_dot_t370;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t393 = params.k * force_dot_t322;
+        let force_dot_t394 = u_sigma_3 * force_dot_t393;
+        let force_dot_t395 = force_t16 * force_t21;
+        let force_dot_t396 = force_dot_t395 + force_dot_t394;
+        let force_dot_t397 = force_dot_t274 * force_dot_t311;
+        let force_dot_t398 = force_t18 * force_t18;
+        let force_dot_t399 = force_dot_t398 * force_dot_t397;
+        let force_dot_t400 = force_t18 * force_dot_t396;
+        let force_dot_t401 = force_t17 * force_dot_t399;
+        let force_dot_t402 = force_dot_t400 - force_dot_t401;
+        let force_dot_t403 = force_dot_t311 + force_dot_t312;
+        let force_dot_t404 = force_t21 + force_dot_t403;
+        let force_dot_t405 = force_dot_t308 * force_dot_t404;
+        let force_dot_t406 = force_dot_t405 + force_dot_t402;
+        let force_dot_t407 = force_t21 * force_dot_t399;
+        let force_dot_t408 = u_d_sigma_3 * force_dot_t311;
+        let force_dot_t409 = e_v_2 * force_dot_t252;
+        let force_dot_t410 = e_v_2 * force_dot_t409;
+        let force_dot_t411 = force_dot_t410 + force_dot_t408;
+        let force_dot_t412 = force_t18 * force_dot_t411;
+        let force_dot_t413 = force_dot_t412 - force_dot_t407;
+        let force_dot_t414 = force_dot_t406 + force_dot_t413;
+        let force_dot_2 = p_star[3][2] - force_dot_t414;
+        let r_star_dot_t3 = force_2 * force_dot_2;
+        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = force_2 * force_2;
         let r_star_t4 = r_star_t2 + r_star_t3;
         let r_star_t5 = libm::sqrt(r_star_t4);
         let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
-        let thrust_t3 = state.rot[8] * force_2;
-        let thrust = thrust_t2 + thrust_t3;
-        let force_dot_t309 = state.rot[8] * thrust;
-        let force_dot_t310 = force_dot_t309 - params.g;
-        let force_dot_t311 = force_dot_t310 - p_star[2][2];
-        let force_dot_t312 = u_d_omega_t15 * force_dot_t311;
-        let force_dot_t313 = force_dot_t311 + force_dot_t312;
-        let force_dot_t314 = force_t1 + force_dot_t313;
-        let force_dot_t315 = force_dot_t102 * force_dot_t314;
-        let force_dot_t316 = force_t3 * force_t1;
-        let force_dot_t326: f64 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t317 = psi_t4 * psi_t4;
-            let force_dot_t318 = psi_t1 * force_dot_t312;
-            let force_dot_t319 = psi_t1 * psi_t1;
-            let force_dot_t320 = force_t1 + force_dot_t311;
-            let force_dot_t321 = force_dot_t319 * force_dot_t320;
-            let force_dot_t322 = omega_5_excess * force_dot_t321;
-            let force_dot_t323 = force_dot_t318 - force_dot_t322;
-            let force_dot_t324 = force_dot_t317 * force_dot_t323;
-            let force_dot_t325 = -force_dot_t324;
-            force_dot_t325
-        };
-        let force_dot_t327 = params.k * force_dot_t326;
-        let force_dot_t328 = u_sigma * force_dot_t327;
-        let force_dot_t329 = force_dot_t316 + force_dot_t328;
-        let force_dot_t330 = force_t0 * force_dot_t329;
-        let force_dot_t331 = force_t0 * force_t0;
-        let force_dot_t332 = force_dot_t21 * force_dot_t311;
-        let force_dot_t333 = force_dot_t331 * force_dot_t332;
-        let force_dot_t334 = force_t4 * force_dot_t333;
-        let force_dot_t335 = force_dot_t330 - force_dot_t334;
-        let force_dot_t336 = force_dot_t315 + force_dot_t335;
-        let force_dot_t337 = force_t1 * force_dot_t333;
-        let force_dot_t338 = e_v_2 * force_dot_t68;
-        let force_dot_t339 = e_v_2 * force_dot_t338;
-        let force_dot_t340 = u_d_sigma * force_dot_t311;
-        let force_dot_t341 = force_dot_t339 + force_dot_t340;
-        let force_dot_t342 = force_t0 * force_dot_t341;
-        let force_dot_t343 = force_dot_t342 - force_dot_t337;
-        let force_dot_t344 = force_dot_t336 + force_dot_t343;
-        let force_dot_2 = p_star[3][2] - force_dot_t344;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t345 = state.rot[2] * thrust;
-        let force_dot_t346 = force_dot_t345 - p_star[2][0];
-        let force_dot_t347 = u_d_omega_t31 * force_dot_t346;
-        let force_dot_t348 = force_dot_t346 + force_dot_t347;
-        let force_dot_t349 = force_t10 + force_dot_t348;
-        let force_dot_t350 = force_dot_t205 * force_dot_t349;
-        let force_dot_t351 = force_t12 * force_t10;
-        let force_dot_t361: f64 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t352 = psi_t9 * psi_t9;
-            let force_dot_t353 = psi_t6 * force_dot_t347;
-            let force_dot_t354 = psi_t6 * psi_t6;
-            let force_dot_t355 = force_t10 + force_dot_t346;
-            let force_dot_t356 = force_dot_t354 * force_dot_t355;
-            let force_dot_t357 = omega_5_excess_2 * force_dot_t356;
-            let force_dot_t358 = force_dot_t353 - force_dot_t357;
-            let force_dot_t359 = force_dot_t352 * force_dot_t358;
-            let force_dot_t360 = -force_dot_t359;
-            force_dot_t360
-        };
-        let force_dot_t362 = params.k * force_dot_t361;
-        let force_dot_t363 = u_sigma_2 * force_dot_t362;
-        let force_dot_t364 = force_dot_t351 + force_dot_t363;
-        let force_dot_t365 = force_t9 * force_dot_t364;
-        let force_dot_t366 = force_t9 * force_t9;
-        let force_dot_t367 = force_dot_t124 * force_dot_t346;
-        let force_dot_t368 = force_dot_t366 * force_dot_t367;
-        let force_dot_t369 = force_t13 * force_dot_t368;
-        let force_dot_t370 = force_dot_t365 - force_dot_t369;
-        let force_dot_t371 = force_dot_t350 + force_dot_t370;
-        let force_dot_t372 = force_t10 * force_dot_t368;
-        let force_dot_t373 = e_v_0 * force_dot_t171;
-        let force_dot_t374 = e_v_0 * force_dot_t373;
-        let force_dot_t375 = u_d_sigma_2 * force_dot_t346;
-        let force_dot_t376 = force_dot_t374 + force_dot_t375;
-        let force_dot_t377 = force_t9 * force_dot_t376;
-        let force_dot_t378 = force_dot_t377 - force_dot_t372;
-        let force_dot_t379 = force_dot_t371 + force_dot_t378;
-        let force_dot_0 = p_star[3][0] - force_dot_t379;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t380 = state.rot[5] * thrust;
-        let force_dot_t381 = force_dot_t380 - p_star[2][1];
-        let force_dot_t382 = u_d_omega_t47 * force_dot_t381;
-        let force_dot_t383 = force_dot_t381 + force_dot_t382;
-        let force_dot_t384 = force_t18 + force_dot_t383;
-        let force_dot_t385 = force_dot_t308 * force_dot_t384;
-        let force_dot_t386 = force_t20 * force_t18;
-        let force_dot_t396: f64 = if psi_c2 {
-            0.0
-        } else {
-            let force_dot_t387 = psi_t14 * psi_t14;
-            let force_dot_t388 = psi_t11 * force_dot_t382;
-            let force_dot_t389 = psi_t11 * psi_t11;
-            let force_dot_t390 = force_t18 + force_dot_t381;
-            let force_dot_t391 = force_dot_t389 * force_dot_t390;
-            let force_dot_t392 = omega_5_excess_3 * force_dot_t391;
-            let force_dot_t393 = force_dot_t388 - force_dot_t392;
-            let force_dot_t394 = force_dot_t387 * force_dot_t393;
-            let force_dot_t395 = -force_dot_t394;
-            force_dot_t395
-        };
-        let force_dot_t397 = params.k * force_dot_t396;
-        let force_dot_t398 = u_sigma_3 * force_dot_t397;
-        let force_dot_t399 = force_dot_t386 + force_dot_t398;
-        let force_dot_t400 = force_t17 * force_dot_t399;
-        let force_dot_t401 = force_t17 * force_t17;
-        let force_dot_t402 = force_dot_t227 * force_dot_t381;
-        let force_dot_t403 = force_dot_t401 * force_dot_t402;
-        let force_dot_t404 = force_t21 * force_dot_t403;
-        let force_dot_t405 = force_dot_t400 - force_dot_t404;
-        let force_dot_t406 = force_dot_t385 + force_dot_t405;
-        let force_dot_t407 = force_t18 * force_dot_t403;
-        let force_dot_t408 = e_v_1 * force_dot_t274;
-        let force_dot_t409 = e_v_1 * force_dot_t408;
-        let force_dot_t410 = u_d_sigma_3 * force_dot_t381;
-        let force_dot_t411 = force_dot_t409 + force_dot_t410;
-        let force_dot_t412 = force_t17 * force_dot_t411;
-        let force_dot_t413 = force_dot_t412 - force_dot_t407;
-        let force_dot_t414 = force_dot_t406 + force_dot_t413;
-        let force_dot_1 = p_star[3][1] - force_dot_t414;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t23 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t24 = omega_t23 - omega_t22;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t40 = omega_t39 - omega_t38;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = params.k * sigma_int_2;
-        let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let lyapunov_t3 = params.k * sigma_int_3;
-        let lyapunov_t4 = lyapunov_z_3 * lyapunov_z_3;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t171 = state.rot[0] * omega_1;
+        let lyapunov_dot_t172 = state.rot[1] * omega_0;
+        let lyapunov_dot_t173 = lyapunov_dot_t171 - lyapunov_dot_t172;
+        let lyapunov_dot_t174 = r_star_0 * lyapunov_dot_t173;
+        let lyapunov_dot_t175 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t176 = lyapunov_dot_t174 + lyapunov_dot_t175;
+        let lyapunov_dot_t177 = state.rot[3] * omega_1;
+        let lyapunov_dot_t178 = state.rot[4] * omega_0;
+        let lyapunov_dot_t179 = lyapunov_dot_t177 - lyapunov_dot_t178;
+        let lyapunov_dot_t180 = r_star_1 * lyapunov_dot_t179;
+        let lyapunov_dot_t181 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t182 = lyapunov_dot_t180 + lyapunov_dot_t181;
+        let lyapunov_dot_t183 = lyapunov_dot_t176 + lyapunov_dot_t182;
+        let lyapunov_dot_t184 = state.rot[6] * omega_1;
+        let lyapunov_dot_t185 = state.rot[7] * omega_0;
+        let lyapunov_dot_t186 = lyapunov_dot_t184 - lyapunov_dot_t185;
+        let lyapunov_dot_t187 = r_star_2 * lyapunov_dot_t186;
+        let lyapunov_dot_t188 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t189 = lyapunov_dot_t187 + lyapunov_dot_t188;
+        let lyapunov_dot_t190 = lyapunov_dot_t183 + lyapunov_dot_t189;
+        let lyapunov_dot_t191 = lyapunov_z * force_dot_t360;
+        let lyapunov_dot_t192 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t193 = params.k * lyapunov_dot_t192;
+        let lyapunov_dot_t194 = lyapunov_dot_t193 + lyapunov_dot_t191;
+        let lyapunov_dot_t195 = lyapunov_z_2 * force_dot_t382;
+        let lyapunov_dot_t196 = e_v_1 * lyapunov_dot_t113;
+        let lyapunov_dot_t197 = params.k * lyapunov_dot_t196;
+        let lyapunov_dot_t198 = lyapunov_dot_t197 + lyapunov_dot_t195;
+        let lyapunov_dot_t199 = lyapunov_dot_t194 + lyapunov_dot_t198;
+        let lyapunov_dot_t200 = lyapunov_z_3 * force_dot_t404;
+        let lyapunov_dot_t201 = e_v_2 * lyapunov_dot_t170;
+        let lyapunov_dot_t202 = params.k * lyapunov_dot_t201;
+        let lyapunov_dot_t203 = lyapunov_dot_t202 + lyapunov_dot_t200;
+        let lyapunov_dot_t204 = lyapunov_dot_t199 + lyapunov_dot_t203;
+        let lyapunov_dot_t205 = params.w * lyapunov_dot_t190;
+        let lyapunov_dot = lyapunov_dot_t204 - lyapunov_dot_t205;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = lyapunov_z * lyapunov_z;
+        let lyapunov_t6 = 0.5 * lyapunov_t5;
+        let lyapunov_t7 = params.k * sigma_int;
+        let lyapunov = lyapunov_t7 + lyapunov_t6;
+        let lyapunov_t8 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t9 = 0.5 * lyapunov_t8;
+        let lyapunov_t10 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t10 + lyapunov_t9;
         let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t6 = params.k * sigma_int;
-        let lyapunov_t7 = lyapunov_z * lyapunov_z;
-        let lyapunov_t8 = 0.5 * lyapunov_t7;
-        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t11 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t12 = 0.5 * lyapunov_t11;
+        let lyapunov_t13 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t13 + lyapunov_t12;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t9 = state.rot[2] * r_star_0;
-        let lyapunov_t10 = state.rot[5] * r_star_1;
-        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
-        let lyapunov_t12 = state.rot[8] * r_star_2;
-        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
-        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t14 = 1.0 - lyapunov_t4;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t171 = e_v_0 * lyapunov_dot_t113;
-        let lyapunov_dot_t172 = params.k * lyapunov_dot_t171;
-        let lyapunov_dot_t173 = lyapunov_z_2 * force_dot_t349;
-        let lyapunov_dot_t174 = lyapunov_dot_t172 + lyapunov_dot_t173;
-        let lyapunov_dot_t175 = e_v_1 * lyapunov_dot_t170;
-        let lyapunov_dot_t176 = params.k * lyapunov_dot_t175;
-        let lyapunov_dot_t177 = lyapunov_z_3 * force_dot_t384;
-        let lyapunov_dot_t178 = lyapunov_dot_t176 + lyapunov_dot_t177;
-        let lyapunov_dot_t179 = lyapunov_dot_t174 + lyapunov_dot_t178;
-        let lyapunov_dot_t180 = e_v_2 * lyapunov_dot_t56;
-        let lyapunov_dot_t181 = params.k * lyapunov_dot_t180;
-        let lyapunov_dot_t182 = lyapunov_z * force_dot_t314;
-        let lyapunov_dot_t183 = lyapunov_dot_t181 + lyapunov_dot_t182;
-        let lyapunov_dot_t184 = lyapunov_dot_t179 + lyapunov_dot_t183;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t185 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t186 = state.rot[1] * omega_0;
-        let lyapunov_dot_t187 = lyapunov_dot_t185 - lyapunov_dot_t186;
-        let lyapunov_dot_t188 = r_star_0 * lyapunov_dot_t187;
-        let lyapunov_dot_t189 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t190 = lyapunov_dot_t188 + lyapunov_dot_t189;
-        let lyapunov_dot_t191 = state.rot[3] * omega_1;
-        let lyapunov_dot_t192 = state.rot[4] * omega_0;
-        let lyapunov_dot_t193 = lyapunov_dot_t191 - lyapunov_dot_t192;
-        let lyapunov_dot_t194 = r_star_1 * lyapunov_dot_t193;
-        let lyapunov_dot_t195 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t196 = lyapunov_dot_t194 + lyapunov_dot_t195;
-        let lyapunov_dot_t197 = lyapunov_dot_t190 + lyapunov_dot_t196;
-        let lyapunov_dot_t198 = state.rot[6] * omega_1;
-        let lyapunov_dot_t199 = state.rot[7] * omega_0;
-        let lyapunov_dot_t200 = lyapunov_dot_t198 - lyapunov_dot_t199;
-        let lyapunov_dot_t201 = r_star_2 * lyapunov_dot_t200;
-        let lyapunov_dot_t202 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t203 = lyapunov_dot_t201 + lyapunov_dot_t202;
-        let lyapunov_dot_t204 = lyapunov_dot_t197 + lyapunov_dot_t203;
-        let lyapunov_dot_t205 = params.w * lyapunov_dot_t204;
-        let lyapunov_dot = lyapunov_dot_t184 - lyapunov_dot_t205;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],
@@ -7786,307 +7786,305 @@ pub mod bounded_c5 {
         state: &State<f32>,
         p_star: &[[f32; 3]; 4],
     ) -> Outputs<f32> {
-        let e_v_2 = state.v[2] - p_star[1][2];
-        let (omega_5_excess, u_d_omega_t15, force_dot_t21): (f32, f32, f32) = if e_v_2 < -1.0 {
-            let switch_24 = 1.0 + e_v_2;
-            let omega_5_excess_t0 = switch_24 * switch_24;
-            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
-            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
-            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
-            let u_d_omega_t0 = switch_24 * omega_5_excess_t1;
-            let u_d_omega_t1 = 2.0 * u_d_omega_t0;
-            let u_d_omega_t2 = switch_24 * omega_5_excess_t0;
-            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t2;
-            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
-            let u_d_omega_t5 = u_d_omega_t1 + u_d_omega_t4;
-            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
-            let force_dot_t0 = switch_24 * u_d_omega_t2;
-            let force_dot_t1 = 4.0 * force_dot_t0;
-            let force_dot_t2 = omega_5_excess_t1 + force_dot_t1;
-            let force_dot_t3 = 2.0 * force_dot_t2;
-            let force_dot_t4 = 2.0 * force_dot_t0;
-            let force_dot_t5 = 3.0 * omega_5_excess_t1;
-            let force_dot_t6 = force_dot_t4 + force_dot_t5;
-            let force_dot_t7 = 4.0 * force_dot_t6;
-            let force_dot_t8 = force_dot_t3 + force_dot_t7;
-            let force_dot_t9 = -0.0013888889 * force_dot_t8;
-            (omega_5_excess_t3, u_d_omega_t6, force_dot_t9)
-        } else {
-            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t20): (f32, f32, f32) = if e_v_2 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_25 = e_v_2 - 1.0;
-                let omega_5_excess_t4 = switch_25 * switch_25;
-                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
-                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
-                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
-                let u_d_omega_t7 = switch_25 * omega_5_excess_t5;
-                let u_d_omega_t8 = 2.0 * u_d_omega_t7;
-                let u_d_omega_t9 = switch_25 * omega_5_excess_t4;
-                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t9;
-                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
-                let u_d_omega_t12 = u_d_omega_t8 + u_d_omega_t11;
-                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
-                let force_dot_t10 = switch_25 * u_d_omega_t9;
-                let force_dot_t11 = 4.0 * force_dot_t10;
-                let force_dot_t12 = omega_5_excess_t5 + force_dot_t11;
-                let force_dot_t13 = 2.0 * force_dot_t12;
-                let force_dot_t14 = 2.0 * force_dot_t10;
-                let force_dot_t15 = 3.0 * omega_5_excess_t5;
-                let force_dot_t16 = force_dot_t14 + force_dot_t15;
-                let force_dot_t17 = 4.0 * force_dot_t16;
-                let force_dot_t18 = force_dot_t13 + force_dot_t17;
-                let force_dot_t19 = 0.0013888889 * force_dot_t18;
-                (omega_5_excess_t7, u_d_omega_t13, force_dot_t19)
-            };
-            (omega_5_excess_t8, u_d_omega_t14, force_dot_t20)
-        };
-        let u_d_omega = 1.0 + u_d_omega_t15;
-        let force_t0 = 1.0 / u_d_omega;
-        let e_p_2 = state.p[2] - p_star[0][2];
-        let (u_sigma, u_d_sigma, sigma_int, force_dot_t68, lyapunov_dot_t56): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
-            let sigma_int_t0 = -0.5113636 - e_p_2;
+        let e_p_0 = state.p[0] - p_star[0][0];
+        let (u_sigma, u_d_sigma, sigma_int, force_dot_t46, lyapunov_dot_t56): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
+            let sigma_int_t0 = -0.5113636 - e_p_0;
             (-1.0, 0.0, sigma_int_t0, 0.0, -1.0)
         } else {
-            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
-                let rise_t0 = -0.5 - e_p_2;
+            let (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
+                let rise_t0 = -0.5 - e_p_0;
                 let rise_t1 = 1.0 - rise_t0;
                 let rise_t2 = rise_t1 * rise_t1;
+                let u_d_sigma_t0 = rise_t1 * rise_t2;
+                let force_dot_t0 = rise_t1 * u_d_sigma_t0;
+                let force_dot_t1 = 2.0 * force_dot_t0;
                 let rise_t3 = rise_t2 * rise_t2;
+                let force_dot_t2 = 3.0 * rise_t3;
+                let force_dot_t3 = force_dot_t1 + force_dot_t2;
+                let force_dot_t4 = 4.0 * force_dot_t0;
+                let force_dot_t5 = rise_t3 + force_dot_t4;
+                let force_dot_t6 = 2.0 * force_dot_t5;
+                let force_dot_t7 = 4.0 * force_dot_t3;
+                let force_dot_t8 = force_dot_t6 + force_dot_t7;
+                let u_d_sigma_t1 = rise_t1 * rise_t3;
+                let u_d_sigma_t2 = 2.0 * u_d_sigma_t1;
+                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t0;
+                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
+                let u_d_sigma_t5 = u_d_sigma_t2 + u_d_sigma_t4;
                 let rise_t4 = rise_t2 * rise_t3;
                 let rise_t5 = 7.0 * rise_t0;
                 let rise_t6 = 7.0 + rise_t5;
+                let u_d_sigma_t6 = -7.0 * rise_t0;
+                let u_d_sigma_t7 = u_d_sigma_t6 - rise_t6;
+                let force_dot_t9 = 14.0 * rise_t0;
+                let force_dot_t10 = force_dot_t9 - u_d_sigma_t7;
+                let force_dot_t11 = force_dot_t10 - u_d_sigma_t7;
                 let rise_t7 = rise_t0 * rise_t6;
                 let rise_t8 = 4.5 + rise_t7;
+                let u_d_sigma_t8 = rise_t0 * u_d_sigma_t7;
+                let u_d_sigma_t9 = u_d_sigma_t8 - rise_t8;
+                let force_dot_t12 = rise_t0 * force_dot_t11;
+                let force_dot_t13 = force_dot_t12 - u_d_sigma_t9;
+                let force_dot_t14 = force_dot_t13 - u_d_sigma_t9;
+                let force_dot_t15 = rise_t4 * force_dot_t14;
+                let u_d_sigma_t10 = rise_t0 * u_d_sigma_t9;
                 let rise_t9 = rise_t0 * rise_t8;
                 let rise_t10 = 2.0 + rise_t9;
+                let u_d_sigma_t11 = u_d_sigma_t10 - rise_t10;
+                let force_dot_t16 = u_d_sigma_t5 * u_d_sigma_t11;
+                let force_dot_t17 = force_dot_t16 + force_dot_t15;
                 let rise_t11 = rise_t0 * rise_t10;
                 let rise_t12 = 0.5 + rise_t11;
+                let force_dot_t18 = rise_t12 * force_dot_t8;
+                let force_dot_t19 = force_dot_t16 + force_dot_t18;
+                let force_dot_t20 = force_dot_t19 + force_dot_t17;
+                let u_d_sigma_t12 = rise_t12 * u_d_sigma_t5;
+                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t11;
+                let u_d_sigma_t14 = u_d_sigma_t12 + u_d_sigma_t13;
+                let rise_int_t0 = rise_t0 * rise_t0;
+                let rise_int_t1 = rise_int_t0 * rise_int_t0;
+                let lyapunov_dot_t0 = rise_int_t0 * rise_int_t1;
+                let lyapunov_dot_t1 = -3.0 * lyapunov_dot_t0;
+                let rise_int_t2 = rise_t0 * rise_int_t0;
+                let lyapunov_dot_t2 = rise_int_t2 * rise_int_t2;
+                let lyapunov_dot_t3 = -4.0 * lyapunov_dot_t2;
+                let lyapunov_dot_t4 = lyapunov_dot_t1 + lyapunov_dot_t3;
+                let lyapunov_dot_t5 = -3.0 * lyapunov_dot_t4;
+                let lyapunov_dot_t6 = -0.5 - rise_t0;
+                let lyapunov_dot_t7 = lyapunov_dot_t6 + lyapunov_dot_t5;
+                let rise_int_t3 = rise_int_t2 * rise_int_t1;
+                let lyapunov_dot_t8 = -60.0 * rise_int_t3;
+                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
+                let lyapunov_dot_t10 = rise_t0 * rise_int_t3;
+                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
+                let rise_int_t4 = rise_int_t1 * rise_int_t1;
+                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t4;
+                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
+                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
+                let lyapunov_dot_t15 = rise_int_t0 * rise_int_t3;
+                let lyapunov_dot_t16 = -8.0 * lyapunov_dot_t15;
+                let rise_int_t5 = rise_t0 * rise_int_t4;
+                let lyapunov_dot_t17 = -2.0 * rise_int_t5;
+                let lyapunov_dot_t18 = lyapunov_dot_t17 + lyapunov_dot_t16;
+                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
+                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
+                let lyapunov_dot_t21 = rise_int_t2 * rise_int_t3;
+                let lyapunov_dot_t22 = -8.0 * lyapunov_dot_t21;
+                let rise_int_t6 = rise_int_t0 * rise_int_t4;
+                let lyapunov_dot_t23 = -3.0 * rise_int_t6;
+                let lyapunov_dot_t24 = lyapunov_dot_t23 + lyapunov_dot_t22;
+                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
+                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
+                let rise_int_t7 = 0.5 * rise_t0;
+                let rise_int_t8 = 0.125 + rise_int_t7;
+                let rise_int_t9 = 0.5 * rise_int_t0;
+                let rise_int_t10 = rise_int_t8 + rise_int_t9;
+                let rise_int_t11 = -3.0 * rise_int_t3;
+                let rise_int_t12 = rise_int_t10 + rise_int_t11;
+                let rise_int_t13 = 7.5 * rise_int_t4;
+                let rise_int_t14 = rise_int_t12 + rise_int_t13;
+                let rise_int_t15 = -7.5 * rise_int_t5;
+                let rise_int_t16 = rise_int_t14 + rise_int_t15;
+                let rise_int_t17 = 3.5 * rise_int_t6;
+                let rise_int_t18 = rise_int_t16 + rise_int_t17;
+                let rise_int_t19 = rise_int_t2 * rise_int_t4;
+                let rise_int_t20 = -0.6363636 * rise_int_t19;
+                let rise_int = rise_int_t18 + rise_int_t20;
                 let rise_t13 = rise_t4 * rise_t12;
                 let rise = 1.0 - rise_t13;
                 let u_sigma_t0 = -rise;
-                let u_d_sigma_t0 = rise_t1 * rise_t3;
-                let u_d_sigma_t1 = 2.0 * u_d_sigma_t0;
-                let u_d_sigma_t2 = rise_t1 * rise_t2;
-                let u_d_sigma_t3 = rise_t2 * u_d_sigma_t2;
-                let u_d_sigma_t4 = 4.0 * u_d_sigma_t3;
-                let u_d_sigma_t5 = u_d_sigma_t1 + u_d_sigma_t4;
-                let u_d_sigma_t6 = rise_t12 * u_d_sigma_t5;
-                let u_d_sigma_t7 = -7.0 * rise_t0;
-                let u_d_sigma_t8 = u_d_sigma_t7 - rise_t6;
-                let u_d_sigma_t9 = rise_t0 * u_d_sigma_t8;
-                let u_d_sigma_t10 = u_d_sigma_t9 - rise_t8;
-                let u_d_sigma_t11 = rise_t0 * u_d_sigma_t10;
-                let u_d_sigma_t12 = u_d_sigma_t11 - rise_t10;
-                let u_d_sigma_t13 = rise_t4 * u_d_sigma_t12;
-                let u_d_sigma_t14 = u_d_sigma_t6 + u_d_sigma_t13;
-                let rise_int_t0 = 0.5 * rise_t0;
-                let rise_int_t1 = 0.125 + rise_int_t0;
-                let rise_int_t2 = rise_t0 * rise_t0;
-                let rise_int_t3 = 0.5 * rise_int_t2;
-                let rise_int_t4 = rise_int_t1 + rise_int_t3;
-                let rise_int_t5 = rise_t0 * rise_int_t2;
-                let rise_int_t6 = rise_int_t2 * rise_int_t2;
-                let rise_int_t7 = rise_int_t5 * rise_int_t6;
-                let rise_int_t8 = -3.0 * rise_int_t7;
-                let rise_int_t9 = rise_int_t4 + rise_int_t8;
-                let rise_int_t10 = rise_int_t6 * rise_int_t6;
-                let rise_int_t11 = 7.5 * rise_int_t10;
-                let rise_int_t12 = rise_int_t9 + rise_int_t11;
-                let rise_int_t13 = rise_t0 * rise_int_t10;
-                let rise_int_t14 = -7.5 * rise_int_t13;
-                let rise_int_t15 = rise_int_t12 + rise_int_t14;
-                let rise_int_t16 = rise_int_t2 * rise_int_t10;
-                let rise_int_t17 = 3.5 * rise_int_t16;
-                let rise_int_t18 = rise_int_t15 + rise_int_t17;
-                let rise_int_t19 = rise_int_t5 * rise_int_t10;
-                let rise_int_t20 = -0.6363636 * rise_int_t19;
-                let rise_int = rise_int_t18 + rise_int_t20;
-                let force_dot_t22 = u_d_sigma_t5 * u_d_sigma_t12;
-                let force_dot_t23 = rise_t1 * u_d_sigma_t2;
-                let force_dot_t24 = 4.0 * force_dot_t23;
-                let force_dot_t25 = rise_t3 + force_dot_t24;
-                let force_dot_t26 = 2.0 * force_dot_t25;
-                let force_dot_t27 = 2.0 * force_dot_t23;
-                let force_dot_t28 = 3.0 * rise_t3;
-                let force_dot_t29 = force_dot_t27 + force_dot_t28;
-                let force_dot_t30 = 4.0 * force_dot_t29;
-                let force_dot_t31 = force_dot_t26 + force_dot_t30;
-                let force_dot_t32 = rise_t12 * force_dot_t31;
-                let force_dot_t33 = force_dot_t22 + force_dot_t32;
-                let force_dot_t34 = 14.0 * rise_t0;
-                let force_dot_t35 = force_dot_t34 - u_d_sigma_t8;
-                let force_dot_t36 = force_dot_t35 - u_d_sigma_t8;
-                let force_dot_t37 = rise_t0 * force_dot_t36;
-                let force_dot_t38 = force_dot_t37 - u_d_sigma_t10;
-                let force_dot_t39 = force_dot_t38 - u_d_sigma_t10;
-                let force_dot_t40 = rise_t4 * force_dot_t39;
-                let force_dot_t41 = force_dot_t22 + force_dot_t40;
-                let force_dot_t42 = force_dot_t33 + force_dot_t41;
-                let lyapunov_dot_t0 = -0.5 - rise_t0;
-                let lyapunov_dot_t1 = rise_int_t2 * rise_int_t6;
-                let lyapunov_dot_t2 = -3.0 * lyapunov_dot_t1;
-                let lyapunov_dot_t3 = rise_int_t5 * rise_int_t5;
-                let lyapunov_dot_t4 = -4.0 * lyapunov_dot_t3;
-                let lyapunov_dot_t5 = lyapunov_dot_t2 + lyapunov_dot_t4;
-                let lyapunov_dot_t6 = -3.0 * lyapunov_dot_t5;
-                let lyapunov_dot_t7 = lyapunov_dot_t0 + lyapunov_dot_t6;
-                let lyapunov_dot_t8 = -60.0 * rise_int_t7;
-                let lyapunov_dot_t9 = lyapunov_dot_t7 + lyapunov_dot_t8;
-                let lyapunov_dot_t10 = rise_t0 * rise_int_t7;
-                let lyapunov_dot_t11 = -8.0 * lyapunov_dot_t10;
-                let lyapunov_dot_t12 = lyapunov_dot_t11 - rise_int_t10;
-                let lyapunov_dot_t13 = -7.5 * lyapunov_dot_t12;
-                let lyapunov_dot_t14 = lyapunov_dot_t9 + lyapunov_dot_t13;
-                let lyapunov_dot_t15 = -2.0 * rise_int_t13;
-                let lyapunov_dot_t16 = rise_int_t2 * rise_int_t7;
-                let lyapunov_dot_t17 = -8.0 * lyapunov_dot_t16;
-                let lyapunov_dot_t18 = lyapunov_dot_t15 + lyapunov_dot_t17;
-                let lyapunov_dot_t19 = 3.5 * lyapunov_dot_t18;
-                let lyapunov_dot_t20 = lyapunov_dot_t14 + lyapunov_dot_t19;
-                let lyapunov_dot_t21 = -3.0 * rise_int_t16;
-                let lyapunov_dot_t22 = rise_int_t5 * rise_int_t7;
-                let lyapunov_dot_t23 = -8.0 * lyapunov_dot_t22;
-                let lyapunov_dot_t24 = lyapunov_dot_t21 + lyapunov_dot_t23;
-                let lyapunov_dot_t25 = -0.6363636 * lyapunov_dot_t24;
-                let lyapunov_dot_t26 = lyapunov_dot_t20 + lyapunov_dot_t25;
-                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t42, lyapunov_dot_t26)
+                (u_sigma_t0, u_d_sigma_t14, rise_int, force_dot_t20, lyapunov_dot_t26)
             } else {
-                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
-                    let sigma_int_t1 = e_p_2 * e_p_2;
+                let (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
+                    let sigma_int_t1 = e_p_0 * e_p_0;
                     let sigma_int_t2 = 0.5 * sigma_int_t1;
-                    (e_p_2, 1.0, sigma_int_t2, 0.0, e_p_2)
+                    (e_p_0, 1.0, sigma_int_t2, 0.0, e_p_0)
                 } else {
-                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
-                        let switch_10 = e_p_2 - 0.5;
-                        let rise_t14 = 1.0 - switch_10;
+                    let (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
+                        let switch_2 = e_p_0 - 0.5;
+                        let rise_t14 = 1.0 - switch_2;
                         let rise_t15 = rise_t14 * rise_t14;
+                        let u_d_sigma_t15 = rise_t14 * rise_t15;
+                        let force_dot_t21 = rise_t14 * u_d_sigma_t15;
+                        let force_dot_t22 = -2.0 * force_dot_t21;
                         let rise_t16 = rise_t15 * rise_t15;
-                        let rise_t17 = rise_t15 * rise_t16;
-                        let rise_t18 = 7.0 * switch_10;
-                        let rise_t19 = 7.0 + rise_t18;
-                        let rise_t20 = switch_10 * rise_t19;
-                        let rise_t21 = 4.5 + rise_t20;
-                        let rise_t22 = switch_10 * rise_t21;
-                        let rise_t23 = 2.0 + rise_t22;
-                        let rise_t24 = switch_10 * rise_t23;
-                        let rise_t25 = 0.5 + rise_t24;
-                        let rise_t26 = rise_t17 * rise_t25;
-                        let rise_2 = 1.0 - rise_t26;
-                        let u_d_sigma_t15 = rise_t14 * rise_t16;
-                        let u_d_sigma_t16 = -2.0 * u_d_sigma_t15;
-                        let u_d_sigma_t17 = rise_t14 * rise_t15;
-                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t17;
+                        let force_dot_t23 = -3.0 * rise_t16;
+                        let force_dot_t24 = force_dot_t22 + force_dot_t23;
+                        let force_dot_t25 = -4.0 * force_dot_t21;
+                        let force_dot_t26 = force_dot_t25 - rise_t16;
+                        let force_dot_t27 = -2.0 * force_dot_t26;
+                        let force_dot_t28 = -4.0 * force_dot_t24;
+                        let force_dot_t29 = force_dot_t27 + force_dot_t28;
+                        let u_d_sigma_t16 = rise_t14 * rise_t16;
+                        let u_d_sigma_t17 = -2.0 * u_d_sigma_t16;
+                        let u_d_sigma_t18 = rise_t15 * u_d_sigma_t15;
                         let u_d_sigma_t19 = -4.0 * u_d_sigma_t18;
-                        let u_d_sigma_t20 = u_d_sigma_t16 + u_d_sigma_t19;
-                        let u_d_sigma_t21 = rise_t25 * u_d_sigma_t20;
-                        let u_d_sigma_t22 = rise_t18 + rise_t19;
-                        let u_d_sigma_t23 = switch_10 * u_d_sigma_t22;
-                        let u_d_sigma_t24 = rise_t21 + u_d_sigma_t23;
-                        let u_d_sigma_t25 = switch_10 * u_d_sigma_t24;
-                        let u_d_sigma_t26 = rise_t23 + u_d_sigma_t25;
-                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t26;
-                        let u_d_sigma_t28 = u_d_sigma_t21 + u_d_sigma_t27;
-                        let u_d_sigma_t29 = -u_d_sigma_t28;
-                        let rise_int_t21 = 0.5 * switch_10;
-                        let rise_int_t22 = 0.125 + rise_int_t21;
-                        let rise_int_t23 = switch_10 * switch_10;
-                        let rise_int_t24 = 0.5 * rise_int_t23;
-                        let rise_int_t25 = rise_int_t22 + rise_int_t24;
-                        let rise_int_t26 = switch_10 * rise_int_t23;
-                        let rise_int_t27 = rise_int_t23 * rise_int_t23;
-                        let rise_int_t28 = rise_int_t26 * rise_int_t27;
-                        let rise_int_t29 = -3.0 * rise_int_t28;
-                        let rise_int_t30 = rise_int_t25 + rise_int_t29;
-                        let rise_int_t31 = rise_int_t27 * rise_int_t27;
-                        let rise_int_t32 = 7.5 * rise_int_t31;
-                        let rise_int_t33 = rise_int_t30 + rise_int_t32;
-                        let rise_int_t34 = switch_10 * rise_int_t31;
-                        let rise_int_t35 = -7.5 * rise_int_t34;
-                        let rise_int_t36 = rise_int_t33 + rise_int_t35;
-                        let rise_int_t37 = rise_int_t23 * rise_int_t31;
-                        let rise_int_t38 = 3.5 * rise_int_t37;
-                        let rise_int_t39 = rise_int_t36 + rise_int_t38;
-                        let rise_int_t40 = rise_int_t26 * rise_int_t31;
-                        let rise_int_t41 = -0.6363636 * rise_int_t40;
-                        let rise_int_2 = rise_int_t39 + rise_int_t41;
-                        let force_dot_t43 = u_d_sigma_t20 * u_d_sigma_t26;
-                        let force_dot_t44 = rise_t14 * u_d_sigma_t17;
-                        let force_dot_t45 = -4.0 * force_dot_t44;
-                        let force_dot_t46 = force_dot_t45 - rise_t16;
-                        let force_dot_t47 = -2.0 * force_dot_t46;
-                        let force_dot_t48 = -2.0 * force_dot_t44;
-                        let force_dot_t49 = -3.0 * rise_t16;
-                        let force_dot_t50 = force_dot_t48 + force_dot_t49;
-                        let force_dot_t51 = -4.0 * force_dot_t50;
-                        let force_dot_t52 = force_dot_t47 + force_dot_t51;
-                        let force_dot_t53 = rise_t25 * force_dot_t52;
-                        let force_dot_t54 = force_dot_t43 + force_dot_t53;
-                        let force_dot_t55 = 14.0 * switch_10;
-                        let force_dot_t56 = u_d_sigma_t22 + force_dot_t55;
-                        let force_dot_t57 = u_d_sigma_t22 + force_dot_t56;
-                        let force_dot_t58 = switch_10 * force_dot_t57;
-                        let force_dot_t59 = u_d_sigma_t24 + force_dot_t58;
-                        let force_dot_t60 = u_d_sigma_t24 + force_dot_t59;
-                        let force_dot_t61 = rise_t17 * force_dot_t60;
-                        let force_dot_t62 = force_dot_t43 + force_dot_t61;
-                        let force_dot_t63 = force_dot_t54 + force_dot_t62;
-                        let force_dot_t64 = -force_dot_t63;
-                        let lyapunov_dot_t27 = rise_int_t23 * rise_int_t27;
+                        let u_d_sigma_t20 = u_d_sigma_t17 + u_d_sigma_t19;
+                        let rise_t17 = rise_t15 * rise_t16;
+                        let rise_t18 = 7.0 * switch_2;
+                        let rise_t19 = 7.0 + rise_t18;
+                        let u_d_sigma_t21 = rise_t18 + rise_t19;
+                        let force_dot_t30 = 14.0 * switch_2;
+                        let force_dot_t31 = u_d_sigma_t21 + force_dot_t30;
+                        let force_dot_t32 = u_d_sigma_t21 + force_dot_t31;
+                        let rise_t20 = switch_2 * rise_t19;
+                        let rise_t21 = 4.5 + rise_t20;
+                        let u_d_sigma_t22 = switch_2 * u_d_sigma_t21;
+                        let u_d_sigma_t23 = rise_t21 + u_d_sigma_t22;
+                        let force_dot_t33 = switch_2 * force_dot_t32;
+                        let force_dot_t34 = u_d_sigma_t23 + force_dot_t33;
+                        let force_dot_t35 = u_d_sigma_t23 + force_dot_t34;
+                        let force_dot_t36 = rise_t17 * force_dot_t35;
+                        let u_d_sigma_t24 = switch_2 * u_d_sigma_t23;
+                        let rise_t22 = switch_2 * rise_t21;
+                        let rise_t23 = 2.0 + rise_t22;
+                        let u_d_sigma_t25 = rise_t23 + u_d_sigma_t24;
+                        let force_dot_t37 = u_d_sigma_t20 * u_d_sigma_t25;
+                        let force_dot_t38 = force_dot_t37 + force_dot_t36;
+                        let rise_t24 = switch_2 * rise_t23;
+                        let rise_t25 = 0.5 + rise_t24;
+                        let force_dot_t39 = rise_t25 * force_dot_t29;
+                        let force_dot_t40 = force_dot_t37 + force_dot_t39;
+                        let force_dot_t41 = force_dot_t40 + force_dot_t38;
+                        let rise_int_t21 = switch_2 * switch_2;
+                        let rise_int_t22 = rise_int_t21 * rise_int_t21;
+                        let lyapunov_dot_t27 = rise_int_t21 * rise_int_t22;
                         let lyapunov_dot_t28 = 3.0 * lyapunov_dot_t27;
-                        let lyapunov_dot_t29 = rise_int_t26 * rise_int_t26;
+                        let rise_int_t23 = switch_2 * rise_int_t21;
+                        let lyapunov_dot_t29 = rise_int_t23 * rise_int_t23;
                         let lyapunov_dot_t30 = 4.0 * lyapunov_dot_t29;
                         let lyapunov_dot_t31 = lyapunov_dot_t28 + lyapunov_dot_t30;
                         let lyapunov_dot_t32 = -3.0 * lyapunov_dot_t31;
-                        let lyapunov_dot_t33 = e_p_2 + lyapunov_dot_t32;
-                        let lyapunov_dot_t34 = 60.0 * rise_int_t28;
+                        let lyapunov_dot_t33 = e_p_0 + lyapunov_dot_t32;
+                        let rise_int_t24 = rise_int_t23 * rise_int_t22;
+                        let lyapunov_dot_t34 = 60.0 * rise_int_t24;
                         let lyapunov_dot_t35 = lyapunov_dot_t33 + lyapunov_dot_t34;
-                        let lyapunov_dot_t36 = switch_10 * rise_int_t28;
+                        let lyapunov_dot_t36 = switch_2 * rise_int_t24;
                         let lyapunov_dot_t37 = 8.0 * lyapunov_dot_t36;
-                        let lyapunov_dot_t38 = rise_int_t31 + lyapunov_dot_t37;
+                        let rise_int_t25 = rise_int_t22 * rise_int_t22;
+                        let lyapunov_dot_t38 = rise_int_t25 + lyapunov_dot_t37;
                         let lyapunov_dot_t39 = -7.5 * lyapunov_dot_t38;
                         let lyapunov_dot_t40 = lyapunov_dot_t35 + lyapunov_dot_t39;
-                        let lyapunov_dot_t41 = 2.0 * rise_int_t34;
-                        let lyapunov_dot_t42 = rise_int_t23 * rise_int_t28;
-                        let lyapunov_dot_t43 = 8.0 * lyapunov_dot_t42;
-                        let lyapunov_dot_t44 = lyapunov_dot_t41 + lyapunov_dot_t43;
+                        let lyapunov_dot_t41 = rise_int_t21 * rise_int_t24;
+                        let lyapunov_dot_t42 = 8.0 * lyapunov_dot_t41;
+                        let rise_int_t26 = switch_2 * rise_int_t25;
+                        let lyapunov_dot_t43 = 2.0 * rise_int_t26;
+                        let lyapunov_dot_t44 = lyapunov_dot_t43 + lyapunov_dot_t42;
                         let lyapunov_dot_t45 = 3.5 * lyapunov_dot_t44;
                         let lyapunov_dot_t46 = lyapunov_dot_t40 + lyapunov_dot_t45;
-                        let lyapunov_dot_t47 = 3.0 * rise_int_t37;
-                        let lyapunov_dot_t48 = rise_int_t26 * rise_int_t28;
-                        let lyapunov_dot_t49 = 8.0 * lyapunov_dot_t48;
-                        let lyapunov_dot_t50 = lyapunov_dot_t47 + lyapunov_dot_t49;
+                        let lyapunov_dot_t47 = rise_int_t23 * rise_int_t24;
+                        let lyapunov_dot_t48 = 8.0 * lyapunov_dot_t47;
+                        let rise_int_t27 = rise_int_t21 * rise_int_t25;
+                        let lyapunov_dot_t49 = 3.0 * rise_int_t27;
+                        let lyapunov_dot_t50 = lyapunov_dot_t49 + lyapunov_dot_t48;
                         let lyapunov_dot_t51 = -0.6363636 * lyapunov_dot_t50;
                         let lyapunov_dot_t52 = lyapunov_dot_t46 + lyapunov_dot_t51;
-                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t64, lyapunov_dot_t52)
+                        let u_d_sigma_t26 = rise_t25 * u_d_sigma_t20;
+                        let u_d_sigma_t27 = rise_t17 * u_d_sigma_t25;
+                        let u_d_sigma_t28 = u_d_sigma_t26 + u_d_sigma_t27;
+                        let rise_int_t28 = 0.5 * switch_2;
+                        let rise_int_t29 = 0.125 + rise_int_t28;
+                        let rise_int_t30 = 0.5 * rise_int_t21;
+                        let rise_int_t31 = rise_int_t29 + rise_int_t30;
+                        let rise_int_t32 = -3.0 * rise_int_t24;
+                        let rise_int_t33 = rise_int_t31 + rise_int_t32;
+                        let rise_int_t34 = 7.5 * rise_int_t25;
+                        let rise_int_t35 = rise_int_t33 + rise_int_t34;
+                        let rise_int_t36 = -7.5 * rise_int_t26;
+                        let rise_int_t37 = rise_int_t35 + rise_int_t36;
+                        let rise_int_t38 = 3.5 * rise_int_t27;
+                        let rise_int_t39 = rise_int_t37 + rise_int_t38;
+                        let rise_int_t40 = rise_int_t23 * rise_int_t25;
+                        let rise_int_t41 = -0.6363636 * rise_int_t40;
+                        let rise_int_2 = rise_int_t39 + rise_int_t41;
+                        let rise_t26 = rise_t17 * rise_t25;
+                        let force_dot_t42 = -force_dot_t41;
+                        let u_d_sigma_t29 = -u_d_sigma_t28;
+                        let rise_2 = 1.0 - rise_t26;
+                        (rise_2, u_d_sigma_t29, rise_int_2, force_dot_t42, lyapunov_dot_t52)
                     } else {
-                        let sigma_int_t3 = e_p_2 - 0.5113636;
+                        let sigma_int_t3 = e_p_0 - 0.5113636;
                         (1.0, 0.0, sigma_int_t3, 0.0, 1.0)
                     };
-                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t65, lyapunov_dot_t53)
+                    (u_sigma_t1, u_d_sigma_t30, sigma_int_t4, force_dot_t43, lyapunov_dot_t53)
                 };
-                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t66, lyapunov_dot_t54)
+                (u_sigma_t2, u_d_sigma_t31, sigma_int_t5, force_dot_t44, lyapunov_dot_t54)
             };
-            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t67, lyapunov_dot_t55)
+            (u_sigma_t3, u_d_sigma_t32, sigma_int_t6, force_dot_t45, lyapunov_dot_t55)
         };
-        let force_t1 = u_d_sigma * e_v_2;
-        let force_t2 = force_t0 * force_t1;
-        let psi_c0: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
-        let psi_t0 = u_sigma + e_v_2;
+        let e_v_0 = state.v[0] - p_star[1][0];
+        let (omega_5_excess, u_d_omega_t15, force_dot_t68): (f32, f32, f32) = if e_v_0 < -1.0 {
+            let switch_12 = 1.0 + e_v_0;
+            let omega_5_excess_t0 = switch_12 * switch_12;
+            let u_d_omega_t0 = switch_12 * omega_5_excess_t0;
+            let force_dot_t47 = switch_12 * u_d_omega_t0;
+            let force_dot_t48 = 2.0 * force_dot_t47;
+            let omega_5_excess_t1 = omega_5_excess_t0 * omega_5_excess_t0;
+            let force_dot_t49 = 3.0 * omega_5_excess_t1;
+            let force_dot_t50 = force_dot_t48 + force_dot_t49;
+            let force_dot_t51 = 4.0 * force_dot_t47;
+            let force_dot_t52 = omega_5_excess_t1 + force_dot_t51;
+            let force_dot_t53 = 2.0 * force_dot_t52;
+            let force_dot_t54 = 4.0 * force_dot_t50;
+            let force_dot_t55 = force_dot_t53 + force_dot_t54;
+            let u_d_omega_t1 = switch_12 * omega_5_excess_t1;
+            let u_d_omega_t2 = 2.0 * u_d_omega_t1;
+            let u_d_omega_t3 = omega_5_excess_t0 * u_d_omega_t0;
+            let u_d_omega_t4 = 4.0 * u_d_omega_t3;
+            let u_d_omega_t5 = u_d_omega_t2 + u_d_omega_t4;
+            let omega_5_excess_t2 = omega_5_excess_t0 * omega_5_excess_t1;
+            let u_d_omega_t6 = -0.0013888889 * u_d_omega_t5;
+            let force_dot_t56 = -0.0013888889 * force_dot_t55;
+            let omega_5_excess_t3 = -0.0013888889 * omega_5_excess_t2;
+            (omega_5_excess_t3, u_d_omega_t6, force_dot_t56)
+        } else {
+            let (omega_5_excess_t8, u_d_omega_t14, force_dot_t67): (f32, f32, f32) = if e_v_0 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_13 = e_v_0 - 1.0;
+                let omega_5_excess_t4 = switch_13 * switch_13;
+                let u_d_omega_t7 = switch_13 * omega_5_excess_t4;
+                let force_dot_t57 = switch_13 * u_d_omega_t7;
+                let force_dot_t58 = 2.0 * force_dot_t57;
+                let omega_5_excess_t5 = omega_5_excess_t4 * omega_5_excess_t4;
+                let force_dot_t59 = 3.0 * omega_5_excess_t5;
+                let force_dot_t60 = force_dot_t58 + force_dot_t59;
+                let force_dot_t61 = 4.0 * force_dot_t57;
+                let force_dot_t62 = omega_5_excess_t5 + force_dot_t61;
+                let force_dot_t63 = 2.0 * force_dot_t62;
+                let force_dot_t64 = 4.0 * force_dot_t60;
+                let force_dot_t65 = force_dot_t63 + force_dot_t64;
+                let u_d_omega_t8 = switch_13 * omega_5_excess_t5;
+                let u_d_omega_t9 = 2.0 * u_d_omega_t8;
+                let u_d_omega_t10 = omega_5_excess_t4 * u_d_omega_t7;
+                let u_d_omega_t11 = 4.0 * u_d_omega_t10;
+                let u_d_omega_t12 = u_d_omega_t9 + u_d_omega_t11;
+                let omega_5_excess_t6 = omega_5_excess_t4 * omega_5_excess_t5;
+                let u_d_omega_t13 = 0.0013888889 * u_d_omega_t12;
+                let force_dot_t66 = 0.0013888889 * force_dot_t65;
+                let omega_5_excess_t7 = 0.0013888889 * omega_5_excess_t6;
+                (omega_5_excess_t7, u_d_omega_t13, force_dot_t66)
+            };
+            (omega_5_excess_t8, u_d_omega_t14, force_dot_t67)
+        };
+        let u_omega = e_v_0 + omega_5_excess;
+        let lyapunov_z = u_sigma + u_omega;
+        let psi_t0 = u_sigma + e_v_0;
         let psi_t1 = 1.0 / psi_t0;
         let psi_t2 = omega_5_excess * psi_t1;
         let psi_t3 = 1.0 + psi_t2;
         let psi_t4 = 1.0 / psi_t3;
+        let psi_c0: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
         let psi: f32 = if psi_c0 {
             1.0
         } else {
             psi_t4
         };
-        let force_t3 = params.k * psi;
-        let force_t4 = u_sigma * force_t3;
-        let force_t5 = force_t4 * force_t0;
-        let u_omega = e_v_2 + omega_5_excess;
-        let lyapunov_z = u_sigma + u_omega;
+        let force_t0 = params.k * psi;
+        let force_t1 = u_sigma * force_t0;
+        let u_d_omega = 1.0 + u_d_omega_t15;
+        let force_t2 = 1.0 / u_d_omega;
+        let force_t3 = force_t1 * force_t2;
         let (sigma, force_dot_t102): (f32, f32) = if lyapunov_z < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -8095,69 +8093,69 @@ pub mod bounded_c5 {
                 let rise_t28 = 1.0 - rise_t27;
                 let rise_t29 = rise_t28 * rise_t28;
                 let rise_t30 = rise_t29 * rise_t29;
-                let rise_t31 = rise_t29 * rise_t30;
-                let rise_t32 = 7.0 * rise_t27;
-                let rise_t33 = 7.0 + rise_t32;
-                let rise_t34 = rise_t27 * rise_t33;
-                let rise_t35 = 4.5 + rise_t34;
-                let rise_t36 = rise_t27 * rise_t35;
-                let rise_t37 = 2.0 + rise_t36;
-                let rise_t38 = rise_t27 * rise_t37;
-                let rise_t39 = 0.5 + rise_t38;
-                let rise_t40 = rise_t31 * rise_t39;
-                let rise_3 = 1.0 - rise_t40;
-                let sigma_t0 = -rise_3;
                 let force_dot_t69 = rise_t28 * rise_t30;
                 let force_dot_t70 = 2.0 * force_dot_t69;
                 let force_dot_t71 = rise_t28 * rise_t29;
                 let force_dot_t72 = rise_t29 * force_dot_t71;
                 let force_dot_t73 = 4.0 * force_dot_t72;
                 let force_dot_t74 = force_dot_t70 + force_dot_t73;
-                let force_dot_t75 = rise_t39 * force_dot_t74;
-                let force_dot_t76 = -7.0 * rise_t27;
-                let force_dot_t77 = force_dot_t76 - rise_t33;
-                let force_dot_t78 = rise_t27 * force_dot_t77;
-                let force_dot_t79 = force_dot_t78 - rise_t35;
-                let force_dot_t80 = rise_t27 * force_dot_t79;
-                let force_dot_t81 = force_dot_t80 - rise_t37;
-                let force_dot_t82 = rise_t31 * force_dot_t81;
-                let force_dot_t83 = force_dot_t75 + force_dot_t82;
+                let rise_t31 = rise_t29 * rise_t30;
+                let rise_t32 = 7.0 * rise_t27;
+                let rise_t33 = 7.0 + rise_t32;
+                let force_dot_t75 = -7.0 * rise_t27;
+                let force_dot_t76 = force_dot_t75 - rise_t33;
+                let rise_t34 = rise_t27 * rise_t33;
+                let rise_t35 = 4.5 + rise_t34;
+                let force_dot_t77 = rise_t27 * force_dot_t76;
+                let force_dot_t78 = force_dot_t77 - rise_t35;
+                let force_dot_t79 = rise_t27 * force_dot_t78;
+                let rise_t36 = rise_t27 * rise_t35;
+                let rise_t37 = 2.0 + rise_t36;
+                let force_dot_t80 = force_dot_t79 - rise_t37;
+                let rise_t38 = rise_t27 * rise_t37;
+                let rise_t39 = 0.5 + rise_t38;
+                let force_dot_t81 = rise_t39 * force_dot_t74;
+                let force_dot_t82 = rise_t31 * force_dot_t80;
+                let force_dot_t83 = force_dot_t81 + force_dot_t82;
+                let rise_t40 = rise_t31 * rise_t39;
+                let rise_3 = 1.0 - rise_t40;
+                let sigma_t0 = -rise_3;
                 (sigma_t0, force_dot_t83)
             } else {
                 let (sigma_t2, force_dot_t100): (f32, f32) = if lyapunov_z <= 0.5 {
                     (lyapunov_z, 1.0)
                 } else {
                     let (sigma_t1, force_dot_t99): (f32, f32) = if lyapunov_z <= 1.5 {
-                        let switch_28 = lyapunov_z - 0.5;
-                        let rise_t41 = 1.0 - switch_28;
+                        let switch_16 = lyapunov_z - 0.5;
+                        let rise_t41 = 1.0 - switch_16;
                         let rise_t42 = rise_t41 * rise_t41;
                         let rise_t43 = rise_t42 * rise_t42;
-                        let rise_t44 = rise_t42 * rise_t43;
-                        let rise_t45 = 7.0 * switch_28;
-                        let rise_t46 = 7.0 + rise_t45;
-                        let rise_t47 = switch_28 * rise_t46;
-                        let rise_t48 = 4.5 + rise_t47;
-                        let rise_t49 = switch_28 * rise_t48;
-                        let rise_t50 = 2.0 + rise_t49;
-                        let rise_t51 = switch_28 * rise_t50;
-                        let rise_t52 = 0.5 + rise_t51;
-                        let rise_t53 = rise_t44 * rise_t52;
-                        let rise_4 = 1.0 - rise_t53;
                         let force_dot_t84 = rise_t41 * rise_t43;
                         let force_dot_t85 = -2.0 * force_dot_t84;
                         let force_dot_t86 = rise_t41 * rise_t42;
                         let force_dot_t87 = rise_t42 * force_dot_t86;
                         let force_dot_t88 = -4.0 * force_dot_t87;
                         let force_dot_t89 = force_dot_t85 + force_dot_t88;
-                        let force_dot_t90 = rise_t52 * force_dot_t89;
-                        let force_dot_t91 = rise_t45 + rise_t46;
-                        let force_dot_t92 = switch_28 * force_dot_t91;
-                        let force_dot_t93 = rise_t48 + force_dot_t92;
-                        let force_dot_t94 = switch_28 * force_dot_t93;
-                        let force_dot_t95 = rise_t50 + force_dot_t94;
-                        let force_dot_t96 = rise_t44 * force_dot_t95;
-                        let force_dot_t97 = force_dot_t90 + force_dot_t96;
+                        let rise_t44 = rise_t42 * rise_t43;
+                        let rise_t45 = 7.0 * switch_16;
+                        let rise_t46 = 7.0 + rise_t45;
+                        let force_dot_t90 = rise_t45 + rise_t46;
+                        let rise_t47 = switch_16 * rise_t46;
+                        let rise_t48 = 4.5 + rise_t47;
+                        let force_dot_t91 = switch_16 * force_dot_t90;
+                        let force_dot_t92 = rise_t48 + force_dot_t91;
+                        let force_dot_t93 = switch_16 * force_dot_t92;
+                        let rise_t49 = switch_16 * rise_t48;
+                        let rise_t50 = 2.0 + rise_t49;
+                        let force_dot_t94 = rise_t50 + force_dot_t93;
+                        let rise_t51 = switch_16 * rise_t50;
+                        let rise_t52 = 0.5 + rise_t51;
+                        let force_dot_t95 = rise_t52 * force_dot_t89;
+                        let force_dot_t96 = rise_t44 * force_dot_t94;
+                        let force_dot_t97 = force_dot_t95 + force_dot_t96;
+                        let rise_t53 = rise_t44 * rise_t52;
                         let force_dot_t98 = -force_dot_t97;
+                        let rise_4 = 1.0 - rise_t53;
                         (rise_4, force_dot_t98)
                     } else {
                         (1.0, 0.0)
@@ -8168,311 +8166,309 @@ pub mod bounded_c5 {
             };
             (sigma_t3, force_dot_t101)
         };
-        let force_t6 = sigma + force_t5;
-        let force_t7 = force_t6 + force_t2;
-        let force_t8 = params.g - force_t7;
-        let force_2 = p_star[2][2] + force_t8;
-        let e_v_0 = state.v[0] - p_star[1][0];
-        let (omega_5_excess_2, u_d_omega_t31, force_dot_t124): (f32, f32, f32) = if e_v_0 < -1.0 {
-            let switch_12 = 1.0 + e_v_0;
-            let omega_5_excess_t9 = switch_12 * switch_12;
-            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
-            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
-            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
-            let u_d_omega_t16 = switch_12 * omega_5_excess_t10;
-            let u_d_omega_t17 = 2.0 * u_d_omega_t16;
-            let u_d_omega_t18 = switch_12 * omega_5_excess_t9;
-            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t18;
-            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
-            let u_d_omega_t21 = u_d_omega_t17 + u_d_omega_t20;
-            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
-            let force_dot_t103 = switch_12 * u_d_omega_t18;
-            let force_dot_t104 = 4.0 * force_dot_t103;
-            let force_dot_t105 = omega_5_excess_t10 + force_dot_t104;
-            let force_dot_t106 = 2.0 * force_dot_t105;
-            let force_dot_t107 = 2.0 * force_dot_t103;
-            let force_dot_t108 = 3.0 * omega_5_excess_t10;
-            let force_dot_t109 = force_dot_t107 + force_dot_t108;
-            let force_dot_t110 = 4.0 * force_dot_t109;
-            let force_dot_t111 = force_dot_t106 + force_dot_t110;
-            let force_dot_t112 = -0.0013888889 * force_dot_t111;
-            (omega_5_excess_t12, u_d_omega_t22, force_dot_t112)
-        } else {
-            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t123): (f32, f32, f32) = if e_v_0 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_13 = e_v_0 - 1.0;
-                let omega_5_excess_t13 = switch_13 * switch_13;
-                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
-                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
-                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
-                let u_d_omega_t23 = switch_13 * omega_5_excess_t14;
-                let u_d_omega_t24 = 2.0 * u_d_omega_t23;
-                let u_d_omega_t25 = switch_13 * omega_5_excess_t13;
-                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t25;
-                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
-                let u_d_omega_t28 = u_d_omega_t24 + u_d_omega_t27;
-                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
-                let force_dot_t113 = switch_13 * u_d_omega_t25;
-                let force_dot_t114 = 4.0 * force_dot_t113;
-                let force_dot_t115 = omega_5_excess_t14 + force_dot_t114;
-                let force_dot_t116 = 2.0 * force_dot_t115;
-                let force_dot_t117 = 2.0 * force_dot_t113;
-                let force_dot_t118 = 3.0 * omega_5_excess_t14;
-                let force_dot_t119 = force_dot_t117 + force_dot_t118;
-                let force_dot_t120 = 4.0 * force_dot_t119;
-                let force_dot_t121 = force_dot_t116 + force_dot_t120;
-                let force_dot_t122 = 0.0013888889 * force_dot_t121;
-                (omega_5_excess_t16, u_d_omega_t29, force_dot_t122)
-            };
-            (omega_5_excess_t17, u_d_omega_t30, force_dot_t123)
-        };
-        let u_d_omega_2 = 1.0 + u_d_omega_t31;
-        let force_t9 = 1.0 / u_d_omega_2;
-        let e_p_0 = state.p[0] - p_star[0][0];
-        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t171, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_0 < -1.5 {
-            let sigma_int_t7 = -0.5113636 - e_p_0;
+        let force_t4 = sigma + force_t3;
+        let force_t5 = u_d_sigma * e_v_0;
+        let force_t6 = force_t2 * force_t5;
+        let force_t7 = force_t4 + force_t6;
+        let e_p_1 = state.p[1] - p_star[0][1];
+        let (u_sigma_2, u_d_sigma_2, sigma_int_2, force_dot_t149, lyapunov_dot_t113): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
+            let sigma_int_t7 = -0.5113636 - e_p_1;
             (-1.0, 0.0, sigma_int_t7, 0.0, -1.0)
         } else {
-            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112): (f32, f32, f32, f32, f32) = if e_p_0 < -0.5 {
-                let rise_t54 = -0.5 - e_p_0;
+            let (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
+                let rise_t54 = -0.5 - e_p_1;
                 let rise_t55 = 1.0 - rise_t54;
                 let rise_t56 = rise_t55 * rise_t55;
+                let u_d_sigma_t33 = rise_t55 * rise_t56;
+                let force_dot_t103 = rise_t55 * u_d_sigma_t33;
+                let force_dot_t104 = 2.0 * force_dot_t103;
                 let rise_t57 = rise_t56 * rise_t56;
+                let force_dot_t105 = 3.0 * rise_t57;
+                let force_dot_t106 = force_dot_t104 + force_dot_t105;
+                let force_dot_t107 = 4.0 * force_dot_t103;
+                let force_dot_t108 = rise_t57 + force_dot_t107;
+                let force_dot_t109 = 2.0 * force_dot_t108;
+                let force_dot_t110 = 4.0 * force_dot_t106;
+                let force_dot_t111 = force_dot_t109 + force_dot_t110;
+                let u_d_sigma_t34 = rise_t55 * rise_t57;
+                let u_d_sigma_t35 = 2.0 * u_d_sigma_t34;
+                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t33;
+                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
+                let u_d_sigma_t38 = u_d_sigma_t35 + u_d_sigma_t37;
                 let rise_t58 = rise_t56 * rise_t57;
                 let rise_t59 = 7.0 * rise_t54;
                 let rise_t60 = 7.0 + rise_t59;
+                let u_d_sigma_t39 = -7.0 * rise_t54;
+                let u_d_sigma_t40 = u_d_sigma_t39 - rise_t60;
+                let force_dot_t112 = 14.0 * rise_t54;
+                let force_dot_t113 = force_dot_t112 - u_d_sigma_t40;
+                let force_dot_t114 = force_dot_t113 - u_d_sigma_t40;
                 let rise_t61 = rise_t54 * rise_t60;
                 let rise_t62 = 4.5 + rise_t61;
+                let u_d_sigma_t41 = rise_t54 * u_d_sigma_t40;
+                let u_d_sigma_t42 = u_d_sigma_t41 - rise_t62;
+                let force_dot_t115 = rise_t54 * force_dot_t114;
+                let force_dot_t116 = force_dot_t115 - u_d_sigma_t42;
+                let force_dot_t117 = force_dot_t116 - u_d_sigma_t42;
+                let force_dot_t118 = rise_t58 * force_dot_t117;
+                let u_d_sigma_t43 = rise_t54 * u_d_sigma_t42;
                 let rise_t63 = rise_t54 * rise_t62;
                 let rise_t64 = 2.0 + rise_t63;
+                let u_d_sigma_t44 = u_d_sigma_t43 - rise_t64;
+                let force_dot_t119 = u_d_sigma_t38 * u_d_sigma_t44;
+                let force_dot_t120 = force_dot_t119 + force_dot_t118;
                 let rise_t65 = rise_t54 * rise_t64;
                 let rise_t66 = 0.5 + rise_t65;
+                let force_dot_t121 = rise_t66 * force_dot_t111;
+                let force_dot_t122 = force_dot_t119 + force_dot_t121;
+                let force_dot_t123 = force_dot_t122 + force_dot_t120;
+                let u_d_sigma_t45 = rise_t66 * u_d_sigma_t38;
+                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t44;
+                let u_d_sigma_t47 = u_d_sigma_t45 + u_d_sigma_t46;
+                let rise_int_t42 = rise_t54 * rise_t54;
+                let rise_int_t43 = rise_int_t42 * rise_int_t42;
+                let lyapunov_dot_t57 = rise_int_t42 * rise_int_t43;
+                let lyapunov_dot_t58 = -3.0 * lyapunov_dot_t57;
+                let rise_int_t44 = rise_t54 * rise_int_t42;
+                let lyapunov_dot_t59 = rise_int_t44 * rise_int_t44;
+                let lyapunov_dot_t60 = -4.0 * lyapunov_dot_t59;
+                let lyapunov_dot_t61 = lyapunov_dot_t58 + lyapunov_dot_t60;
+                let lyapunov_dot_t62 = -3.0 * lyapunov_dot_t61;
+                let lyapunov_dot_t63 = -0.5 - rise_t54;
+                let lyapunov_dot_t64 = lyapunov_dot_t63 + lyapunov_dot_t62;
+                let rise_int_t45 = rise_int_t44 * rise_int_t43;
+                let lyapunov_dot_t65 = -60.0 * rise_int_t45;
+                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
+                let lyapunov_dot_t67 = rise_t54 * rise_int_t45;
+                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
+                let rise_int_t46 = rise_int_t43 * rise_int_t43;
+                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t46;
+                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
+                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
+                let lyapunov_dot_t72 = rise_int_t42 * rise_int_t45;
+                let lyapunov_dot_t73 = -8.0 * lyapunov_dot_t72;
+                let rise_int_t47 = rise_t54 * rise_int_t46;
+                let lyapunov_dot_t74 = -2.0 * rise_int_t47;
+                let lyapunov_dot_t75 = lyapunov_dot_t74 + lyapunov_dot_t73;
+                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
+                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
+                let lyapunov_dot_t78 = rise_int_t44 * rise_int_t45;
+                let lyapunov_dot_t79 = -8.0 * lyapunov_dot_t78;
+                let rise_int_t48 = rise_int_t42 * rise_int_t46;
+                let lyapunov_dot_t80 = -3.0 * rise_int_t48;
+                let lyapunov_dot_t81 = lyapunov_dot_t80 + lyapunov_dot_t79;
+                let lyapunov_dot_t82 = -0.6363636 * lyapunov_dot_t81;
+                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
+                let rise_int_t49 = 0.5 * rise_t54;
+                let rise_int_t50 = 0.125 + rise_int_t49;
+                let rise_int_t51 = 0.5 * rise_int_t42;
+                let rise_int_t52 = rise_int_t50 + rise_int_t51;
+                let rise_int_t53 = -3.0 * rise_int_t45;
+                let rise_int_t54 = rise_int_t52 + rise_int_t53;
+                let rise_int_t55 = 7.5 * rise_int_t46;
+                let rise_int_t56 = rise_int_t54 + rise_int_t55;
+                let rise_int_t57 = -7.5 * rise_int_t47;
+                let rise_int_t58 = rise_int_t56 + rise_int_t57;
+                let rise_int_t59 = 3.5 * rise_int_t48;
+                let rise_int_t60 = rise_int_t58 + rise_int_t59;
+                let rise_int_t61 = rise_int_t44 * rise_int_t46;
+                let rise_int_t62 = -0.6363636 * rise_int_t61;
+                let rise_int_3 = rise_int_t60 + rise_int_t62;
                 let rise_t67 = rise_t58 * rise_t66;
                 let rise_5 = 1.0 - rise_t67;
                 let u_sigma_t4 = -rise_5;
-                let u_d_sigma_t33 = rise_t55 * rise_t57;
-                let u_d_sigma_t34 = 2.0 * u_d_sigma_t33;
-                let u_d_sigma_t35 = rise_t55 * rise_t56;
-                let u_d_sigma_t36 = rise_t56 * u_d_sigma_t35;
-                let u_d_sigma_t37 = 4.0 * u_d_sigma_t36;
-                let u_d_sigma_t38 = u_d_sigma_t34 + u_d_sigma_t37;
-                let u_d_sigma_t39 = rise_t66 * u_d_sigma_t38;
-                let u_d_sigma_t40 = -7.0 * rise_t54;
-                let u_d_sigma_t41 = u_d_sigma_t40 - rise_t60;
-                let u_d_sigma_t42 = rise_t54 * u_d_sigma_t41;
-                let u_d_sigma_t43 = u_d_sigma_t42 - rise_t62;
-                let u_d_sigma_t44 = rise_t54 * u_d_sigma_t43;
-                let u_d_sigma_t45 = u_d_sigma_t44 - rise_t64;
-                let u_d_sigma_t46 = rise_t58 * u_d_sigma_t45;
-                let u_d_sigma_t47 = u_d_sigma_t39 + u_d_sigma_t46;
-                let rise_int_t42 = 0.5 * rise_t54;
-                let rise_int_t43 = 0.125 + rise_int_t42;
-                let rise_int_t44 = rise_t54 * rise_t54;
-                let rise_int_t45 = 0.5 * rise_int_t44;
-                let rise_int_t46 = rise_int_t43 + rise_int_t45;
-                let rise_int_t47 = rise_t54 * rise_int_t44;
-                let rise_int_t48 = rise_int_t44 * rise_int_t44;
-                let rise_int_t49 = rise_int_t47 * rise_int_t48;
-                let rise_int_t50 = -3.0 * rise_int_t49;
-                let rise_int_t51 = rise_int_t46 + rise_int_t50;
-                let rise_int_t52 = rise_int_t48 * rise_int_t48;
-                let rise_int_t53 = 7.5 * rise_int_t52;
-                let rise_int_t54 = rise_int_t51 + rise_int_t53;
-                let rise_int_t55 = rise_t54 * rise_int_t52;
-                let rise_int_t56 = -7.5 * rise_int_t55;
-                let rise_int_t57 = rise_int_t54 + rise_int_t56;
-                let rise_int_t58 = rise_int_t44 * rise_int_t52;
-                let rise_int_t59 = 3.5 * rise_int_t58;
-                let rise_int_t60 = rise_int_t57 + rise_int_t59;
-                let rise_int_t61 = rise_int_t47 * rise_int_t52;
-                let rise_int_t62 = -0.6363636 * rise_int_t61;
-                let rise_int_3 = rise_int_t60 + rise_int_t62;
-                let force_dot_t125 = u_d_sigma_t38 * u_d_sigma_t45;
-                let force_dot_t126 = rise_t55 * u_d_sigma_t35;
-                let force_dot_t127 = 4.0 * force_dot_t126;
-                let force_dot_t128 = rise_t57 + force_dot_t127;
-                let force_dot_t129 = 2.0 * force_dot_t128;
-                let force_dot_t130 = 2.0 * force_dot_t126;
-                let force_dot_t131 = 3.0 * rise_t57;
-                let force_dot_t132 = force_dot_t130 + force_dot_t131;
-                let force_dot_t133 = 4.0 * force_dot_t132;
-                let force_dot_t134 = force_dot_t129 + force_dot_t133;
-                let force_dot_t135 = rise_t66 * force_dot_t134;
-                let force_dot_t136 = force_dot_t125 + force_dot_t135;
-                let force_dot_t137 = 14.0 * rise_t54;
-                let force_dot_t138 = force_dot_t137 - u_d_sigma_t41;
-                let force_dot_t139 = force_dot_t138 - u_d_sigma_t41;
-                let force_dot_t140 = rise_t54 * force_dot_t139;
-                let force_dot_t141 = force_dot_t140 - u_d_sigma_t43;
-                let force_dot_t142 = force_dot_t141 - u_d_sigma_t43;
-                let force_dot_t143 = rise_t58 * force_dot_t142;
-                let force_dot_t144 = force_dot_t125 + force_dot_t143;
-                let force_dot_t145 = force_dot_t136 + force_dot_t144;
-                let lyapunov_dot_t57 = -0.5 - rise_t54;
-                let lyapunov_dot_t58 = rise_int_t44 * rise_int_t48;
-                let lyapunov_dot_t59 = -3.0 * lyapunov_dot_t58;
-                let lyapunov_dot_t60 = rise_int_t47 * rise_int_t47;
-                let lyapunov_dot_t61 = -4.0 * lyapunov_dot_t60;
-                let lyapunov_dot_t62 = lyapunov_dot_t59 + lyapunov_dot_t61;
-                let lyapunov_dot_t63 = -3.0 * lyapunov_dot_t62;
-                let lyapunov_dot_t64 = lyapunov_dot_t57 + lyapunov_dot_t63;
-                let lyapunov_dot_t65 = -60.0 * rise_int_t49;
-                let lyapunov_dot_t66 = lyapunov_dot_t64 + lyapunov_dot_t65;
-                let lyapunov_dot_t67 = rise_t54 * rise_int_t49;
-                let lyapunov_dot_t68 = -8.0 * lyapunov_dot_t67;
-                let lyapunov_dot_t69 = lyapunov_dot_t68 - rise_int_t52;
-                let lyapunov_dot_t70 = -7.5 * lyapunov_dot_t69;
-                let lyapunov_dot_t71 = lyapunov_dot_t66 + lyapunov_dot_t70;
-                let lyapunov_dot_t72 = -2.0 * rise_int_t55;
-                let lyapunov_dot_t73 = rise_int_t44 * rise_int_t49;
-                let lyapunov_dot_t74 = -8.0 * lyapunov_dot_t73;
-                let lyapunov_dot_t75 = lyapunov_dot_t72 + lyapunov_dot_t74;
-                let lyapunov_dot_t76 = 3.5 * lyapunov_dot_t75;
-                let lyapunov_dot_t77 = lyapunov_dot_t71 + lyapunov_dot_t76;
-                let lyapunov_dot_t78 = -3.0 * rise_int_t58;
-                let lyapunov_dot_t79 = rise_int_t47 * rise_int_t49;
-                let lyapunov_dot_t80 = -8.0 * lyapunov_dot_t79;
-                let lyapunov_dot_t81 = lyapunov_dot_t78 + lyapunov_dot_t80;
-                let lyapunov_dot_t82 = -0.6363636 * lyapunov_dot_t81;
-                let lyapunov_dot_t83 = lyapunov_dot_t77 + lyapunov_dot_t82;
-                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t145, lyapunov_dot_t83)
+                (u_sigma_t4, u_d_sigma_t47, rise_int_3, force_dot_t123, lyapunov_dot_t83)
             } else {
-                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111): (f32, f32, f32, f32, f32) = if e_p_0 <= 0.5 {
-                    let sigma_int_t8 = e_p_0 * e_p_0;
+                let (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
+                    let sigma_int_t8 = e_p_1 * e_p_1;
                     let sigma_int_t9 = 0.5 * sigma_int_t8;
-                    (e_p_0, 1.0, sigma_int_t9, 0.0, e_p_0)
+                    (e_p_1, 1.0, sigma_int_t9, 0.0, e_p_1)
                 } else {
-                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110): (f32, f32, f32, f32, f32) = if e_p_0 <= 1.5 {
-                        let switch_2 = e_p_0 - 0.5;
-                        let rise_t68 = 1.0 - switch_2;
+                    let (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
+                        let switch_6 = e_p_1 - 0.5;
+                        let rise_t68 = 1.0 - switch_6;
                         let rise_t69 = rise_t68 * rise_t68;
+                        let u_d_sigma_t48 = rise_t68 * rise_t69;
+                        let force_dot_t124 = rise_t68 * u_d_sigma_t48;
+                        let force_dot_t125 = -2.0 * force_dot_t124;
                         let rise_t70 = rise_t69 * rise_t69;
-                        let rise_t71 = rise_t69 * rise_t70;
-                        let rise_t72 = 7.0 * switch_2;
-                        let rise_t73 = 7.0 + rise_t72;
-                        let rise_t74 = switch_2 * rise_t73;
-                        let rise_t75 = 4.5 + rise_t74;
-                        let rise_t76 = switch_2 * rise_t75;
-                        let rise_t77 = 2.0 + rise_t76;
-                        let rise_t78 = switch_2 * rise_t77;
-                        let rise_t79 = 0.5 + rise_t78;
-                        let rise_t80 = rise_t71 * rise_t79;
-                        let rise_6 = 1.0 - rise_t80;
-                        let u_d_sigma_t48 = rise_t68 * rise_t70;
-                        let u_d_sigma_t49 = -2.0 * u_d_sigma_t48;
-                        let u_d_sigma_t50 = rise_t68 * rise_t69;
-                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t50;
+                        let force_dot_t126 = -3.0 * rise_t70;
+                        let force_dot_t127 = force_dot_t125 + force_dot_t126;
+                        let force_dot_t128 = -4.0 * force_dot_t124;
+                        let force_dot_t129 = force_dot_t128 - rise_t70;
+                        let force_dot_t130 = -2.0 * force_dot_t129;
+                        let force_dot_t131 = -4.0 * force_dot_t127;
+                        let force_dot_t132 = force_dot_t130 + force_dot_t131;
+                        let u_d_sigma_t49 = rise_t68 * rise_t70;
+                        let u_d_sigma_t50 = -2.0 * u_d_sigma_t49;
+                        let u_d_sigma_t51 = rise_t69 * u_d_sigma_t48;
                         let u_d_sigma_t52 = -4.0 * u_d_sigma_t51;
-                        let u_d_sigma_t53 = u_d_sigma_t49 + u_d_sigma_t52;
-                        let u_d_sigma_t54 = rise_t79 * u_d_sigma_t53;
-                        let u_d_sigma_t55 = rise_t72 + rise_t73;
-                        let u_d_sigma_t56 = switch_2 * u_d_sigma_t55;
-                        let u_d_sigma_t57 = rise_t75 + u_d_sigma_t56;
-                        let u_d_sigma_t58 = switch_2 * u_d_sigma_t57;
-                        let u_d_sigma_t59 = rise_t77 + u_d_sigma_t58;
-                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t59;
-                        let u_d_sigma_t61 = u_d_sigma_t54 + u_d_sigma_t60;
-                        let u_d_sigma_t62 = -u_d_sigma_t61;
-                        let rise_int_t63 = 0.5 * switch_2;
-                        let rise_int_t64 = 0.125 + rise_int_t63;
-                        let rise_int_t65 = switch_2 * switch_2;
-                        let rise_int_t66 = 0.5 * rise_int_t65;
-                        let rise_int_t67 = rise_int_t64 + rise_int_t66;
-                        let rise_int_t68 = switch_2 * rise_int_t65;
-                        let rise_int_t69 = rise_int_t65 * rise_int_t65;
-                        let rise_int_t70 = rise_int_t68 * rise_int_t69;
-                        let rise_int_t71 = -3.0 * rise_int_t70;
-                        let rise_int_t72 = rise_int_t67 + rise_int_t71;
-                        let rise_int_t73 = rise_int_t69 * rise_int_t69;
-                        let rise_int_t74 = 7.5 * rise_int_t73;
-                        let rise_int_t75 = rise_int_t72 + rise_int_t74;
-                        let rise_int_t76 = switch_2 * rise_int_t73;
-                        let rise_int_t77 = -7.5 * rise_int_t76;
-                        let rise_int_t78 = rise_int_t75 + rise_int_t77;
-                        let rise_int_t79 = rise_int_t65 * rise_int_t73;
-                        let rise_int_t80 = 3.5 * rise_int_t79;
-                        let rise_int_t81 = rise_int_t78 + rise_int_t80;
-                        let rise_int_t82 = rise_int_t68 * rise_int_t73;
-                        let rise_int_t83 = -0.6363636 * rise_int_t82;
-                        let rise_int_4 = rise_int_t81 + rise_int_t83;
-                        let force_dot_t146 = u_d_sigma_t53 * u_d_sigma_t59;
-                        let force_dot_t147 = rise_t68 * u_d_sigma_t50;
-                        let force_dot_t148 = -4.0 * force_dot_t147;
-                        let force_dot_t149 = force_dot_t148 - rise_t70;
-                        let force_dot_t150 = -2.0 * force_dot_t149;
-                        let force_dot_t151 = -2.0 * force_dot_t147;
-                        let force_dot_t152 = -3.0 * rise_t70;
-                        let force_dot_t153 = force_dot_t151 + force_dot_t152;
-                        let force_dot_t154 = -4.0 * force_dot_t153;
-                        let force_dot_t155 = force_dot_t150 + force_dot_t154;
-                        let force_dot_t156 = rise_t79 * force_dot_t155;
-                        let force_dot_t157 = force_dot_t146 + force_dot_t156;
-                        let force_dot_t158 = 14.0 * switch_2;
-                        let force_dot_t159 = u_d_sigma_t55 + force_dot_t158;
-                        let force_dot_t160 = u_d_sigma_t55 + force_dot_t159;
-                        let force_dot_t161 = switch_2 * force_dot_t160;
-                        let force_dot_t162 = u_d_sigma_t57 + force_dot_t161;
-                        let force_dot_t163 = u_d_sigma_t57 + force_dot_t162;
-                        let force_dot_t164 = rise_t71 * force_dot_t163;
-                        let force_dot_t165 = force_dot_t146 + force_dot_t164;
-                        let force_dot_t166 = force_dot_t157 + force_dot_t165;
-                        let force_dot_t167 = -force_dot_t166;
-                        let lyapunov_dot_t84 = rise_int_t65 * rise_int_t69;
+                        let u_d_sigma_t53 = u_d_sigma_t50 + u_d_sigma_t52;
+                        let rise_t71 = rise_t69 * rise_t70;
+                        let rise_t72 = 7.0 * switch_6;
+                        let rise_t73 = 7.0 + rise_t72;
+                        let u_d_sigma_t54 = rise_t72 + rise_t73;
+                        let force_dot_t133 = 14.0 * switch_6;
+                        let force_dot_t134 = u_d_sigma_t54 + force_dot_t133;
+                        let force_dot_t135 = u_d_sigma_t54 + force_dot_t134;
+                        let rise_t74 = switch_6 * rise_t73;
+                        let rise_t75 = 4.5 + rise_t74;
+                        let u_d_sigma_t55 = switch_6 * u_d_sigma_t54;
+                        let u_d_sigma_t56 = rise_t75 + u_d_sigma_t55;
+                        let force_dot_t136 = switch_6 * force_dot_t135;
+                        let force_dot_t137 = u_d_sigma_t56 + force_dot_t136;
+                        let force_dot_t138 = u_d_sigma_t56 + force_dot_t137;
+                        let force_dot_t139 = rise_t71 * force_dot_t138;
+                        let u_d_sigma_t57 = switch_6 * u_d_sigma_t56;
+                        let rise_t76 = switch_6 * rise_t75;
+                        let rise_t77 = 2.0 + rise_t76;
+                        let u_d_sigma_t58 = rise_t77 + u_d_sigma_t57;
+                        let force_dot_t140 = u_d_sigma_t53 * u_d_sigma_t58;
+                        let force_dot_t141 = force_dot_t140 + force_dot_t139;
+                        let rise_t78 = switch_6 * rise_t77;
+                        let rise_t79 = 0.5 + rise_t78;
+                        let force_dot_t142 = rise_t79 * force_dot_t132;
+                        let force_dot_t143 = force_dot_t140 + force_dot_t142;
+                        let force_dot_t144 = force_dot_t143 + force_dot_t141;
+                        let rise_int_t63 = switch_6 * switch_6;
+                        let rise_int_t64 = rise_int_t63 * rise_int_t63;
+                        let lyapunov_dot_t84 = rise_int_t63 * rise_int_t64;
                         let lyapunov_dot_t85 = 3.0 * lyapunov_dot_t84;
-                        let lyapunov_dot_t86 = rise_int_t68 * rise_int_t68;
+                        let rise_int_t65 = switch_6 * rise_int_t63;
+                        let lyapunov_dot_t86 = rise_int_t65 * rise_int_t65;
                         let lyapunov_dot_t87 = 4.0 * lyapunov_dot_t86;
                         let lyapunov_dot_t88 = lyapunov_dot_t85 + lyapunov_dot_t87;
                         let lyapunov_dot_t89 = -3.0 * lyapunov_dot_t88;
-                        let lyapunov_dot_t90 = e_p_0 + lyapunov_dot_t89;
-                        let lyapunov_dot_t91 = 60.0 * rise_int_t70;
+                        let lyapunov_dot_t90 = e_p_1 + lyapunov_dot_t89;
+                        let rise_int_t66 = rise_int_t65 * rise_int_t64;
+                        let lyapunov_dot_t91 = 60.0 * rise_int_t66;
                         let lyapunov_dot_t92 = lyapunov_dot_t90 + lyapunov_dot_t91;
-                        let lyapunov_dot_t93 = switch_2 * rise_int_t70;
+                        let lyapunov_dot_t93 = switch_6 * rise_int_t66;
                         let lyapunov_dot_t94 = 8.0 * lyapunov_dot_t93;
-                        let lyapunov_dot_t95 = rise_int_t73 + lyapunov_dot_t94;
+                        let rise_int_t67 = rise_int_t64 * rise_int_t64;
+                        let lyapunov_dot_t95 = rise_int_t67 + lyapunov_dot_t94;
                         let lyapunov_dot_t96 = -7.5 * lyapunov_dot_t95;
                         let lyapunov_dot_t97 = lyapunov_dot_t92 + lyapunov_dot_t96;
-                        let lyapunov_dot_t98 = 2.0 * rise_int_t76;
-                        let lyapunov_dot_t99 = rise_int_t65 * rise_int_t70;
-                        let lyapunov_dot_t100 = 8.0 * lyapunov_dot_t99;
-                        let lyapunov_dot_t101 = lyapunov_dot_t98 + lyapunov_dot_t100;
+                        let lyapunov_dot_t98 = rise_int_t63 * rise_int_t66;
+                        let lyapunov_dot_t99 = 8.0 * lyapunov_dot_t98;
+                        let rise_int_t68 = switch_6 * rise_int_t67;
+                        let lyapunov_dot_t100 = 2.0 * rise_int_t68;
+                        let lyapunov_dot_t101 = lyapunov_dot_t100 + lyapunov_dot_t99;
                         let lyapunov_dot_t102 = 3.5 * lyapunov_dot_t101;
                         let lyapunov_dot_t103 = lyapunov_dot_t97 + lyapunov_dot_t102;
-                        let lyapunov_dot_t104 = 3.0 * rise_int_t79;
-                        let lyapunov_dot_t105 = rise_int_t68 * rise_int_t70;
-                        let lyapunov_dot_t106 = 8.0 * lyapunov_dot_t105;
-                        let lyapunov_dot_t107 = lyapunov_dot_t104 + lyapunov_dot_t106;
+                        let lyapunov_dot_t104 = rise_int_t65 * rise_int_t66;
+                        let lyapunov_dot_t105 = 8.0 * lyapunov_dot_t104;
+                        let rise_int_t69 = rise_int_t63 * rise_int_t67;
+                        let lyapunov_dot_t106 = 3.0 * rise_int_t69;
+                        let lyapunov_dot_t107 = lyapunov_dot_t106 + lyapunov_dot_t105;
                         let lyapunov_dot_t108 = -0.6363636 * lyapunov_dot_t107;
                         let lyapunov_dot_t109 = lyapunov_dot_t103 + lyapunov_dot_t108;
-                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t167, lyapunov_dot_t109)
+                        let u_d_sigma_t59 = rise_t79 * u_d_sigma_t53;
+                        let u_d_sigma_t60 = rise_t71 * u_d_sigma_t58;
+                        let u_d_sigma_t61 = u_d_sigma_t59 + u_d_sigma_t60;
+                        let rise_int_t70 = 0.5 * switch_6;
+                        let rise_int_t71 = 0.125 + rise_int_t70;
+                        let rise_int_t72 = 0.5 * rise_int_t63;
+                        let rise_int_t73 = rise_int_t71 + rise_int_t72;
+                        let rise_int_t74 = -3.0 * rise_int_t66;
+                        let rise_int_t75 = rise_int_t73 + rise_int_t74;
+                        let rise_int_t76 = 7.5 * rise_int_t67;
+                        let rise_int_t77 = rise_int_t75 + rise_int_t76;
+                        let rise_int_t78 = -7.5 * rise_int_t68;
+                        let rise_int_t79 = rise_int_t77 + rise_int_t78;
+                        let rise_int_t80 = 3.5 * rise_int_t69;
+                        let rise_int_t81 = rise_int_t79 + rise_int_t80;
+                        let rise_int_t82 = rise_int_t65 * rise_int_t67;
+                        let rise_int_t83 = -0.6363636 * rise_int_t82;
+                        let rise_int_4 = rise_int_t81 + rise_int_t83;
+                        let rise_t80 = rise_t71 * rise_t79;
+                        let force_dot_t145 = -force_dot_t144;
+                        let u_d_sigma_t62 = -u_d_sigma_t61;
+                        let rise_6 = 1.0 - rise_t80;
+                        (rise_6, u_d_sigma_t62, rise_int_4, force_dot_t145, lyapunov_dot_t109)
                     } else {
-                        let sigma_int_t10 = e_p_0 - 0.5113636;
+                        let sigma_int_t10 = e_p_1 - 0.5113636;
                         (1.0, 0.0, sigma_int_t10, 0.0, 1.0)
                     };
-                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t168, lyapunov_dot_t110)
+                    (u_sigma_t5, u_d_sigma_t63, sigma_int_t11, force_dot_t146, lyapunov_dot_t110)
                 };
-                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t169, lyapunov_dot_t111)
+                (u_sigma_t6, u_d_sigma_t64, sigma_int_t12, force_dot_t147, lyapunov_dot_t111)
             };
-            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t170, lyapunov_dot_t112)
+            (u_sigma_t7, u_d_sigma_t65, sigma_int_t13, force_dot_t148, lyapunov_dot_t112)
         };
-        let force_t10 = u_d_sigma_2 * e_v_0;
-        let force_t11 = force_t9 * force_t10;
-        let psi_c1: bool = (e_v_0 >= -1.0) && (e_v_0 <= 1.0);
-        let psi_t5 = u_sigma_2 + e_v_0;
+        let e_v_1 = state.v[1] - p_star[1][1];
+        let (omega_5_excess_2, u_d_omega_t31, force_dot_t171): (f32, f32, f32) = if e_v_1 < -1.0 {
+            let switch_18 = 1.0 + e_v_1;
+            let omega_5_excess_t9 = switch_18 * switch_18;
+            let u_d_omega_t16 = switch_18 * omega_5_excess_t9;
+            let force_dot_t150 = switch_18 * u_d_omega_t16;
+            let force_dot_t151 = 2.0 * force_dot_t150;
+            let omega_5_excess_t10 = omega_5_excess_t9 * omega_5_excess_t9;
+            let force_dot_t152 = 3.0 * omega_5_excess_t10;
+            let force_dot_t153 = force_dot_t151 + force_dot_t152;
+            let force_dot_t154 = 4.0 * force_dot_t150;
+            let force_dot_t155 = omega_5_excess_t10 + force_dot_t154;
+            let force_dot_t156 = 2.0 * force_dot_t155;
+            let force_dot_t157 = 4.0 * force_dot_t153;
+            let force_dot_t158 = force_dot_t156 + force_dot_t157;
+            let u_d_omega_t17 = switch_18 * omega_5_excess_t10;
+            let u_d_omega_t18 = 2.0 * u_d_omega_t17;
+            let u_d_omega_t19 = omega_5_excess_t9 * u_d_omega_t16;
+            let u_d_omega_t20 = 4.0 * u_d_omega_t19;
+            let u_d_omega_t21 = u_d_omega_t18 + u_d_omega_t20;
+            let omega_5_excess_t11 = omega_5_excess_t9 * omega_5_excess_t10;
+            let u_d_omega_t22 = -0.0013888889 * u_d_omega_t21;
+            let force_dot_t159 = -0.0013888889 * force_dot_t158;
+            let omega_5_excess_t12 = -0.0013888889 * omega_5_excess_t11;
+            (omega_5_excess_t12, u_d_omega_t22, force_dot_t159)
+        } else {
+            let (omega_5_excess_t17, u_d_omega_t30, force_dot_t170): (f32, f32, f32) = if e_v_1 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_19 = e_v_1 - 1.0;
+                let omega_5_excess_t13 = switch_19 * switch_19;
+                let u_d_omega_t23 = switch_19 * omega_5_excess_t13;
+                let force_dot_t160 = switch_19 * u_d_omega_t23;
+                let force_dot_t161 = 2.0 * force_dot_t160;
+                let omega_5_excess_t14 = omega_5_excess_t13 * omega_5_excess_t13;
+                let force_dot_t162 = 3.0 * omega_5_excess_t14;
+                let force_dot_t163 = force_dot_t161 + force_dot_t162;
+                let force_dot_t164 = 4.0 * force_dot_t160;
+                let force_dot_t165 = omega_5_excess_t14 + force_dot_t164;
+                let force_dot_t166 = 2.0 * force_dot_t165;
+                let force_dot_t167 = 4.0 * force_dot_t163;
+                let force_dot_t168 = force_dot_t166 + force_dot_t167;
+                let u_d_omega_t24 = switch_19 * omega_5_excess_t14;
+                let u_d_omega_t25 = 2.0 * u_d_omega_t24;
+                let u_d_omega_t26 = omega_5_excess_t13 * u_d_omega_t23;
+                let u_d_omega_t27 = 4.0 * u_d_omega_t26;
+                let u_d_omega_t28 = u_d_omega_t25 + u_d_omega_t27;
+                let omega_5_excess_t15 = omega_5_excess_t13 * omega_5_excess_t14;
+                let u_d_omega_t29 = 0.0013888889 * u_d_omega_t28;
+                let force_dot_t169 = 0.0013888889 * force_dot_t168;
+                let omega_5_excess_t16 = 0.0013888889 * omega_5_excess_t15;
+                (omega_5_excess_t16, u_d_omega_t29, force_dot_t169)
+            };
+            (omega_5_excess_t17, u_d_omega_t30, force_dot_t170)
+        };
+        let u_omega_2 = e_v_1 + omega_5_excess_2;
+        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let psi_t5 = u_sigma_2 + e_v_1;
         let psi_t6 = 1.0 / psi_t5;
         let psi_t7 = omega_5_excess_2 * psi_t6;
         let psi_t8 = 1.0 + psi_t7;
         let psi_t9 = 1.0 / psi_t8;
+        let psi_c1: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
         let psi_2: f32 = if psi_c1 {
             1.0
         } else {
             psi_t9
         };
-        let force_t12 = params.k * psi_2;
-        let force_t13 = u_sigma_2 * force_t12;
-        let force_t14 = force_t13 * force_t9;
-        let u_omega_2 = e_v_0 + omega_5_excess_2;
-        let lyapunov_z_2 = u_sigma_2 + u_omega_2;
+        let force_t8 = params.k * psi_2;
+        let force_t9 = u_sigma_2 * force_t8;
+        let u_d_omega_2 = 1.0 + u_d_omega_t31;
+        let force_t10 = 1.0 / u_d_omega_2;
+        let force_t11 = force_t9 * force_t10;
         let (sigma_2, force_dot_t205): (f32, f32) = if lyapunov_z_2 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -8481,69 +8477,69 @@ pub mod bounded_c5 {
                 let rise_t82 = 1.0 - rise_t81;
                 let rise_t83 = rise_t82 * rise_t82;
                 let rise_t84 = rise_t83 * rise_t83;
-                let rise_t85 = rise_t83 * rise_t84;
-                let rise_t86 = 7.0 * rise_t81;
-                let rise_t87 = 7.0 + rise_t86;
-                let rise_t88 = rise_t81 * rise_t87;
-                let rise_t89 = 4.5 + rise_t88;
-                let rise_t90 = rise_t81 * rise_t89;
-                let rise_t91 = 2.0 + rise_t90;
-                let rise_t92 = rise_t81 * rise_t91;
-                let rise_t93 = 0.5 + rise_t92;
-                let rise_t94 = rise_t85 * rise_t93;
-                let rise_7 = 1.0 - rise_t94;
-                let sigma_t4 = -rise_7;
                 let force_dot_t172 = rise_t82 * rise_t84;
                 let force_dot_t173 = 2.0 * force_dot_t172;
                 let force_dot_t174 = rise_t82 * rise_t83;
                 let force_dot_t175 = rise_t83 * force_dot_t174;
                 let force_dot_t176 = 4.0 * force_dot_t175;
                 let force_dot_t177 = force_dot_t173 + force_dot_t176;
-                let force_dot_t178 = rise_t93 * force_dot_t177;
-                let force_dot_t179 = -7.0 * rise_t81;
-                let force_dot_t180 = force_dot_t179 - rise_t87;
-                let force_dot_t181 = rise_t81 * force_dot_t180;
-                let force_dot_t182 = force_dot_t181 - rise_t89;
-                let force_dot_t183 = rise_t81 * force_dot_t182;
-                let force_dot_t184 = force_dot_t183 - rise_t91;
-                let force_dot_t185 = rise_t85 * force_dot_t184;
-                let force_dot_t186 = force_dot_t178 + force_dot_t185;
+                let rise_t85 = rise_t83 * rise_t84;
+                let rise_t86 = 7.0 * rise_t81;
+                let rise_t87 = 7.0 + rise_t86;
+                let force_dot_t178 = -7.0 * rise_t81;
+                let force_dot_t179 = force_dot_t178 - rise_t87;
+                let rise_t88 = rise_t81 * rise_t87;
+                let rise_t89 = 4.5 + rise_t88;
+                let force_dot_t180 = rise_t81 * force_dot_t179;
+                let force_dot_t181 = force_dot_t180 - rise_t89;
+                let force_dot_t182 = rise_t81 * force_dot_t181;
+                let rise_t90 = rise_t81 * rise_t89;
+                let rise_t91 = 2.0 + rise_t90;
+                let force_dot_t183 = force_dot_t182 - rise_t91;
+                let rise_t92 = rise_t81 * rise_t91;
+                let rise_t93 = 0.5 + rise_t92;
+                let force_dot_t184 = rise_t93 * force_dot_t177;
+                let force_dot_t185 = rise_t85 * force_dot_t183;
+                let force_dot_t186 = force_dot_t184 + force_dot_t185;
+                let rise_t94 = rise_t85 * rise_t93;
+                let rise_7 = 1.0 - rise_t94;
+                let sigma_t4 = -rise_7;
                 (sigma_t4, force_dot_t186)
             } else {
                 let (sigma_t6, force_dot_t203): (f32, f32) = if lyapunov_z_2 <= 0.5 {
                     (lyapunov_z_2, 1.0)
                 } else {
                     let (sigma_t5, force_dot_t202): (f32, f32) = if lyapunov_z_2 <= 1.5 {
-                        let switch_16 = lyapunov_z_2 - 0.5;
-                        let rise_t95 = 1.0 - switch_16;
+                        let switch_22 = lyapunov_z_2 - 0.5;
+                        let rise_t95 = 1.0 - switch_22;
                         let rise_t96 = rise_t95 * rise_t95;
                         let rise_t97 = rise_t96 * rise_t96;
-                        let rise_t98 = rise_t96 * rise_t97;
-                        let rise_t99 = 7.0 * switch_16;
-                        let rise_t100 = 7.0 + rise_t99;
-                        let rise_t101 = switch_16 * rise_t100;
-                        let rise_t102 = 4.5 + rise_t101;
-                        let rise_t103 = switch_16 * rise_t102;
-                        let rise_t104 = 2.0 + rise_t103;
-                        let rise_t105 = switch_16 * rise_t104;
-                        let rise_t106 = 0.5 + rise_t105;
-                        let rise_t107 = rise_t98 * rise_t106;
-                        let rise_8 = 1.0 - rise_t107;
                         let force_dot_t187 = rise_t95 * rise_t97;
                         let force_dot_t188 = -2.0 * force_dot_t187;
                         let force_dot_t189 = rise_t95 * rise_t96;
                         let force_dot_t190 = rise_t96 * force_dot_t189;
                         let force_dot_t191 = -4.0 * force_dot_t190;
                         let force_dot_t192 = force_dot_t188 + force_dot_t191;
-                        let force_dot_t193 = rise_t106 * force_dot_t192;
-                        let force_dot_t194 = rise_t99 + rise_t100;
-                        let force_dot_t195 = switch_16 * force_dot_t194;
-                        let force_dot_t196 = rise_t102 + force_dot_t195;
-                        let force_dot_t197 = switch_16 * force_dot_t196;
-                        let force_dot_t198 = rise_t104 + force_dot_t197;
-                        let force_dot_t199 = rise_t98 * force_dot_t198;
-                        let force_dot_t200 = force_dot_t193 + force_dot_t199;
+                        let rise_t98 = rise_t96 * rise_t97;
+                        let rise_t99 = 7.0 * switch_22;
+                        let rise_t100 = 7.0 + rise_t99;
+                        let force_dot_t193 = rise_t99 + rise_t100;
+                        let rise_t101 = switch_22 * rise_t100;
+                        let rise_t102 = 4.5 + rise_t101;
+                        let force_dot_t194 = switch_22 * force_dot_t193;
+                        let force_dot_t195 = rise_t102 + force_dot_t194;
+                        let force_dot_t196 = switch_22 * force_dot_t195;
+                        let rise_t103 = switch_22 * rise_t102;
+                        let rise_t104 = 2.0 + rise_t103;
+                        let force_dot_t197 = rise_t104 + force_dot_t196;
+                        let rise_t105 = switch_22 * rise_t104;
+                        let rise_t106 = 0.5 + rise_t105;
+                        let force_dot_t198 = rise_t106 * force_dot_t192;
+                        let force_dot_t199 = rise_t98 * force_dot_t197;
+                        let force_dot_t200 = force_dot_t198 + force_dot_t199;
+                        let rise_t107 = rise_t98 * rise_t106;
                         let force_dot_t201 = -force_dot_t200;
+                        let rise_8 = 1.0 - rise_t107;
                         (rise_8, force_dot_t201)
                     } else {
                         (1.0, 0.0)
@@ -8554,311 +8550,314 @@ pub mod bounded_c5 {
             };
             (sigma_t7, force_dot_t204)
         };
-        let force_t15 = sigma_2 + force_t14;
-        let force_t16 = force_t15 + force_t11;
-        let force_0 = p_star[2][0] - force_t16;
-        let r_star_t0 = force_0 * force_0;
-        let e_v_1 = state.v[1] - p_star[1][1];
-        let (omega_5_excess_3, u_d_omega_t47, force_dot_t227): (f32, f32, f32) = if e_v_1 < -1.0 {
-            let switch_18 = 1.0 + e_v_1;
-            let omega_5_excess_t18 = switch_18 * switch_18;
-            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
-            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
-            let omega_5_excess_t21 = -0.0013888889 * omega_5_excess_t20;
-            let u_d_omega_t32 = switch_18 * omega_5_excess_t19;
-            let u_d_omega_t33 = 2.0 * u_d_omega_t32;
-            let u_d_omega_t34 = switch_18 * omega_5_excess_t18;
-            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t34;
-            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
-            let u_d_omega_t37 = u_d_omega_t33 + u_d_omega_t36;
-            let u_d_omega_t38 = -0.0013888889 * u_d_omega_t37;
-            let force_dot_t206 = switch_18 * u_d_omega_t34;
-            let force_dot_t207 = 4.0 * force_dot_t206;
-            let force_dot_t208 = omega_5_excess_t19 + force_dot_t207;
-            let force_dot_t209 = 2.0 * force_dot_t208;
-            let force_dot_t210 = 2.0 * force_dot_t206;
-            let force_dot_t211 = 3.0 * omega_5_excess_t19;
-            let force_dot_t212 = force_dot_t210 + force_dot_t211;
-            let force_dot_t213 = 4.0 * force_dot_t212;
-            let force_dot_t214 = force_dot_t209 + force_dot_t213;
-            let force_dot_t215 = -0.0013888889 * force_dot_t214;
-            (omega_5_excess_t21, u_d_omega_t38, force_dot_t215)
-        } else {
-            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t226): (f32, f32, f32) = if e_v_1 <= 1.0 {
-                (0.0, 0.0, 0.0)
-            } else {
-                let switch_19 = e_v_1 - 1.0;
-                let omega_5_excess_t22 = switch_19 * switch_19;
-                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
-                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
-                let omega_5_excess_t25 = 0.0013888889 * omega_5_excess_t24;
-                let u_d_omega_t39 = switch_19 * omega_5_excess_t23;
-                let u_d_omega_t40 = 2.0 * u_d_omega_t39;
-                let u_d_omega_t41 = switch_19 * omega_5_excess_t22;
-                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t41;
-                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
-                let u_d_omega_t44 = u_d_omega_t40 + u_d_omega_t43;
-                let u_d_omega_t45 = 0.0013888889 * u_d_omega_t44;
-                let force_dot_t216 = switch_19 * u_d_omega_t41;
-                let force_dot_t217 = 4.0 * force_dot_t216;
-                let force_dot_t218 = omega_5_excess_t23 + force_dot_t217;
-                let force_dot_t219 = 2.0 * force_dot_t218;
-                let force_dot_t220 = 2.0 * force_dot_t216;
-                let force_dot_t221 = 3.0 * omega_5_excess_t23;
-                let force_dot_t222 = force_dot_t220 + force_dot_t221;
-                let force_dot_t223 = 4.0 * force_dot_t222;
-                let force_dot_t224 = force_dot_t219 + force_dot_t223;
-                let force_dot_t225 = 0.0013888889 * force_dot_t224;
-                (omega_5_excess_t25, u_d_omega_t45, force_dot_t225)
-            };
-            (omega_5_excess_t26, u_d_omega_t46, force_dot_t226)
-        };
-        let u_d_omega_3 = 1.0 + u_d_omega_t47;
-        let force_t17 = 1.0 / u_d_omega_3;
-        let e_p_1 = state.p[1] - p_star[0][1];
-        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t274, lyapunov_dot_t170): (f32, f32, f32, f32, f32) = if e_p_1 < -1.5 {
-            let sigma_int_t14 = -0.5113636 - e_p_1;
+        let force_t12 = sigma_2 + force_t11;
+        let force_t13 = u_d_sigma_2 * e_v_1;
+        let force_t14 = force_t10 * force_t13;
+        let force_t15 = force_t12 + force_t14;
+        let force_1 = p_star[2][1] - force_t15;
+        let force_0 = p_star[2][0] - force_t7;
+        let thrust_t0 = state.rot[2] * force_0;
+        let thrust_t1 = state.rot[5] * force_1;
+        let thrust_t2 = thrust_t0 + thrust_t1;
+        let e_p_2 = state.p[2] - p_star[0][2];
+        let (u_sigma_3, u_d_sigma_3, sigma_int_3, force_dot_t252, lyapunov_dot_t170): (f32, f32, f32, f32, f32) = if e_p_2 < -1.5 {
+            let sigma_int_t14 = -0.5113636 - e_p_2;
             (-1.0, 0.0, sigma_int_t14, 0.0, -1.0)
         } else {
-            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169): (f32, f32, f32, f32, f32) = if e_p_1 < -0.5 {
-                let rise_t108 = -0.5 - e_p_1;
+            let (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251, lyapunov_dot_t169): (f32, f32, f32, f32, f32) = if e_p_2 < -0.5 {
+                let rise_t108 = -0.5 - e_p_2;
                 let rise_t109 = 1.0 - rise_t108;
                 let rise_t110 = rise_t109 * rise_t109;
+                let u_d_sigma_t66 = rise_t109 * rise_t110;
+                let force_dot_t206 = rise_t109 * u_d_sigma_t66;
+                let force_dot_t207 = 2.0 * force_dot_t206;
                 let rise_t111 = rise_t110 * rise_t110;
+                let force_dot_t208 = 3.0 * rise_t111;
+                let force_dot_t209 = force_dot_t207 + force_dot_t208;
+                let force_dot_t210 = 4.0 * force_dot_t206;
+                let force_dot_t211 = rise_t111 + force_dot_t210;
+                let force_dot_t212 = 2.0 * force_dot_t211;
+                let force_dot_t213 = 4.0 * force_dot_t209;
+                let force_dot_t214 = force_dot_t212 + force_dot_t213;
+                let u_d_sigma_t67 = rise_t109 * rise_t111;
+                let u_d_sigma_t68 = 2.0 * u_d_sigma_t67;
+                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t66;
+                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
+                let u_d_sigma_t71 = u_d_sigma_t68 + u_d_sigma_t70;
                 let rise_t112 = rise_t110 * rise_t111;
                 let rise_t113 = 7.0 * rise_t108;
                 let rise_t114 = 7.0 + rise_t113;
+                let u_d_sigma_t72 = -7.0 * rise_t108;
+                let u_d_sigma_t73 = u_d_sigma_t72 - rise_t114;
+                let force_dot_t215 = 14.0 * rise_t108;
+                let force_dot_t216 = force_dot_t215 - u_d_sigma_t73;
+                let force_dot_t217 = force_dot_t216 - u_d_sigma_t73;
                 let rise_t115 = rise_t108 * rise_t114;
                 let rise_t116 = 4.5 + rise_t115;
+                let u_d_sigma_t74 = rise_t108 * u_d_sigma_t73;
+                let u_d_sigma_t75 = u_d_sigma_t74 - rise_t116;
+                let force_dot_t218 = rise_t108 * force_dot_t217;
+                let force_dot_t219 = force_dot_t218 - u_d_sigma_t75;
+                let force_dot_t220 = force_dot_t219 - u_d_sigma_t75;
+                let force_dot_t221 = rise_t112 * force_dot_t220;
+                let u_d_sigma_t76 = rise_t108 * u_d_sigma_t75;
                 let rise_t117 = rise_t108 * rise_t116;
                 let rise_t118 = 2.0 + rise_t117;
+                let u_d_sigma_t77 = u_d_sigma_t76 - rise_t118;
+                let force_dot_t222 = u_d_sigma_t71 * u_d_sigma_t77;
+                let force_dot_t223 = force_dot_t222 + force_dot_t221;
                 let rise_t119 = rise_t108 * rise_t118;
                 let rise_t120 = 0.5 + rise_t119;
+                let force_dot_t224 = rise_t120 * force_dot_t214;
+                let force_dot_t225 = force_dot_t222 + force_dot_t224;
+                let force_dot_t226 = force_dot_t225 + force_dot_t223;
+                let u_d_sigma_t78 = rise_t120 * u_d_sigma_t71;
+                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t77;
+                let u_d_sigma_t80 = u_d_sigma_t78 + u_d_sigma_t79;
+                let rise_int_t84 = rise_t108 * rise_t108;
+                let rise_int_t85 = rise_int_t84 * rise_int_t84;
+                let lyapunov_dot_t114 = rise_int_t84 * rise_int_t85;
+                let lyapunov_dot_t115 = -3.0 * lyapunov_dot_t114;
+                let rise_int_t86 = rise_t108 * rise_int_t84;
+                let lyapunov_dot_t116 = rise_int_t86 * rise_int_t86;
+                let lyapunov_dot_t117 = -4.0 * lyapunov_dot_t116;
+                let lyapunov_dot_t118 = lyapunov_dot_t115 + lyapunov_dot_t117;
+                let lyapunov_dot_t119 = -3.0 * lyapunov_dot_t118;
+                let lyapunov_dot_t120 = -0.5 - rise_t108;
+                let lyapunov_dot_t121 = lyapunov_dot_t120 + lyapunov_dot_t119;
+                let rise_int_t87 = rise_int_t86 * rise_int_t85;
+                let lyapunov_dot_t122 = -60.0 * rise_int_t87;
+                let lyapunov_dot_t123 = lyapunov_dot_t121 + lyapunov_dot_t122;
+                let lyapunov_dot_t124 = rise_t108 * rise_int_t87;
+                let lyapunov_dot_t125 = -8.0 * lyapunov_dot_t124;
+                let rise_int_t88 = rise_int_t85 * rise_int_t85;
+                let lyapunov_dot_t126 = lyapunov_dot_t125 - rise_int_t88;
+                let lyapunov_dot_t127 = -7.5 * lyapunov_dot_t126;
+                let lyapunov_dot_t128 = lyapunov_dot_t123 + lyapunov_dot_t127;
+                let lyapunov_dot_t129 = rise_int_t84 * rise_int_t87;
+                let lyapunov_dot_t130 = -8.0 * lyapunov_dot_t129;
+                let rise_int_t89 = rise_t108 * rise_int_t88;
+                let lyapunov_dot_t131 = -2.0 * rise_int_t89;
+                let lyapunov_dot_t132 = lyapunov_dot_t131 + lyapunov_dot_t130;
+                let lyapunov_dot_t133 = 3.5 * lyapunov_dot_t132;
+                let lyapunov_dot_t134 = lyapunov_dot_t128 + lyapunov_dot_t133;
+                let lyapunov_dot_t135 = rise_int_t86 * rise_int_t87;
+                let lyapunov_dot_t136 = -8.0 * lyapunov_dot_t135;
+                let rise_int_t90 = rise_int_t84 * rise_int_t88;
+                let lyapunov_dot_t137 = -3.0 * rise_int_t90;
+                let lyapunov_dot_t138 = lyapunov_dot_t137 + lyapunov_dot_t136;
+                let lyapunov_dot_t139 = -0.6363636 * lyapunov_dot_t138;
+                let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
+                let rise_int_t91 = 0.5 * rise_t108;
+                let rise_int_t92 = 0.125 + rise_int_t91;
+                let rise_int_t93 = 0.5 * rise_int_t84;
+                let rise_int_t94 = rise_int_t92 + rise_int_t93;
+                let rise_int_t95 = -3.0 * rise_int_t87;
+                let rise_int_t96 = rise_int_t94 + rise_int_t95;
+                let rise_int_t97 = 7.5 * rise_int_t88;
+                let rise_int_t98 = rise_int_t96 + rise_int_t97;
+                let rise_int_t99 = -7.5 * rise_int_t89;
+                let rise_int_t100 = rise_int_t98 + rise_int_t99;
+                let rise_int_t101 = 3.5 * rise_int_t90;
+                let rise_int_t102 = rise_int_t100 + rise_int_t101;
+                let rise_int_t103 = rise_int_t86 * rise_int_t88;
+                let rise_int_t104 = -0.6363636 * rise_int_t103;
+                let rise_int_5 = rise_int_t102 + rise_int_t104;
                 let rise_t121 = rise_t112 * rise_t120;
                 let rise_9 = 1.0 - rise_t121;
                 let u_sigma_t8 = -rise_9;
-                let u_d_sigma_t66 = rise_t109 * rise_t111;
-                let u_d_sigma_t67 = 2.0 * u_d_sigma_t66;
-                let u_d_sigma_t68 = rise_t109 * rise_t110;
-                let u_d_sigma_t69 = rise_t110 * u_d_sigma_t68;
-                let u_d_sigma_t70 = 4.0 * u_d_sigma_t69;
-                let u_d_sigma_t71 = u_d_sigma_t67 + u_d_sigma_t70;
-                let u_d_sigma_t72 = rise_t120 * u_d_sigma_t71;
-                let u_d_sigma_t73 = -7.0 * rise_t108;
-                let u_d_sigma_t74 = u_d_sigma_t73 - rise_t114;
-                let u_d_sigma_t75 = rise_t108 * u_d_sigma_t74;
-                let u_d_sigma_t76 = u_d_sigma_t75 - rise_t116;
-                let u_d_sigma_t77 = rise_t108 * u_d_sigma_t76;
-                let u_d_sigma_t78 = u_d_sigma_t77 - rise_t118;
-                let u_d_sigma_t79 = rise_t112 * u_d_sigma_t78;
-                let u_d_sigma_t80 = u_d_sigma_t72 + u_d_sigma_t79;
-                let rise_int_t84 = 0.5 * rise_t108;
-                let rise_int_t85 = 0.125 + rise_int_t84;
-                let rise_int_t86 = rise_t108 * rise_t108;
-                let rise_int_t87 = 0.5 * rise_int_t86;
-                let rise_int_t88 = rise_int_t85 + rise_int_t87;
-                let rise_int_t89 = rise_t108 * rise_int_t86;
-                let rise_int_t90 = rise_int_t86 * rise_int_t86;
-                let rise_int_t91 = rise_int_t89 * rise_int_t90;
-                let rise_int_t92 = -3.0 * rise_int_t91;
-                let rise_int_t93 = rise_int_t88 + rise_int_t92;
-                let rise_int_t94 = rise_int_t90 * rise_int_t90;
-                let rise_int_t95 = 7.5 * rise_int_t94;
-                let rise_int_t96 = rise_int_t93 + rise_int_t95;
-                let rise_int_t97 = rise_t108 * rise_int_t94;
-                let rise_int_t98 = -7.5 * rise_int_t97;
-                let rise_int_t99 = rise_int_t96 + rise_int_t98;
-                let rise_int_t100 = rise_int_t86 * rise_int_t94;
-                let rise_int_t101 = 3.5 * rise_int_t100;
-                let rise_int_t102 = rise_int_t99 + rise_int_t101;
-                let rise_int_t103 = rise_int_t89 * rise_int_t94;
-                let rise_int_t104 = -0.6363636 * rise_int_t103;
-                let rise_int_5 = rise_int_t102 + rise_int_t104;
-                let force_dot_t228 = u_d_sigma_t71 * u_d_sigma_t78;
-                let force_dot_t229 = rise_t109 * u_d_sigma_t68;
-                let force_dot_t230 = 4.0 * force_dot_t229;
-                let force_dot_t231 = rise_t111 + force_dot_t230;
-                let force_dot_t232 = 2.0 * force_dot_t231;
-                let force_dot_t233 = 2.0 * force_dot_t229;
-                let force_dot_t234 = 3.0 * rise_t111;
-                let force_dot_t235 = force_dot_t233 + force_dot_t234;
-                let force_dot_t236 = 4.0 * force_dot_t235;
-                let force_dot_t237 = force_dot_t232 + force_dot_t236;
-                let force_dot_t238 = rise_t120 * force_dot_t237;
-                let force_dot_t239 = force_dot_t228 + force_dot_t238;
-                let force_dot_t240 = 14.0 * rise_t108;
-                let force_dot_t241 = force_dot_t240 - u_d_sigma_t74;
-                let force_dot_t242 = force_dot_t241 - u_d_sigma_t74;
-                let force_dot_t243 = rise_t108 * force_dot_t242;
-                let force_dot_t244 = force_dot_t243 - u_d_sigma_t76;
-                let force_dot_t245 = force_dot_t244 - u_d_sigma_t76;
-                let force_dot_t246 = rise_t112 * force_dot_t245;
-                let force_dot_t247 = force_dot_t228 + force_dot_t246;
-                let force_dot_t248 = force_dot_t239 + force_dot_t247;
-                let lyapunov_dot_t114 = -0.5 - rise_t108;
-                let lyapunov_dot_t115 = rise_int_t86 * rise_int_t90;
-                let lyapunov_dot_t116 = -3.0 * lyapunov_dot_t115;
-                let lyapunov_dot_t117 = rise_int_t89 * rise_int_t89;
-                let lyapunov_dot_t118 = -4.0 * lyapunov_dot_t117;
-                let lyapunov_dot_t119 = lyapunov_dot_t116 + lyapunov_dot_t118;
-                let lyapunov_dot_t120 = -3.0 * lyapunov_dot_t119;
-                let lyapunov_dot_t121 = lyapunov_dot_t114 + lyapunov_dot_t120;
-                let lyapunov_dot_t122 = -60.0 * rise_int_t91;
-                let lyapunov_dot_t123 = lyapunov_dot_t121 + lyapunov_dot_t122;
-                let lyapunov_dot_t124 = rise_t108 * rise_int_t91;
-                let lyapunov_dot_t125 = -8.0 * lyapunov_dot_t124;
-                let lyapunov_dot_t126 = lyapunov_dot_t125 - rise_int_t94;
-                let lyapunov_dot_t127 = -7.5 * lyapunov_dot_t126;
-                let lyapunov_dot_t128 = lyapunov_dot_t123 + lyapunov_dot_t127;
-                let lyapunov_dot_t129 = -2.0 * rise_int_t97;
-                let lyapunov_dot_t130 = rise_int_t86 * rise_int_t91;
-                let lyapunov_dot_t131 = -8.0 * lyapunov_dot_t130;
-                let lyapunov_dot_t132 = lyapunov_dot_t129 + lyapunov_dot_t131;
-                let lyapunov_dot_t133 = 3.5 * lyapunov_dot_t132;
-                let lyapunov_dot_t134 = lyapunov_dot_t128 + lyapunov_dot_t133;
-                let lyapunov_dot_t135 = -3.0 * rise_int_t100;
-                let lyapunov_dot_t136 = rise_int_t89 * rise_int_t91;
-                let lyapunov_dot_t137 = -8.0 * lyapunov_dot_t136;
-                let lyapunov_dot_t138 = lyapunov_dot_t135 + lyapunov_dot_t137;
-                let lyapunov_dot_t139 = -0.6363636 * lyapunov_dot_t138;
-                let lyapunov_dot_t140 = lyapunov_dot_t134 + lyapunov_dot_t139;
-                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t248, lyapunov_dot_t140)
+                (u_sigma_t8, u_d_sigma_t80, rise_int_5, force_dot_t226, lyapunov_dot_t140)
             } else {
-                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168): (f32, f32, f32, f32, f32) = if e_p_1 <= 0.5 {
-                    let sigma_int_t15 = e_p_1 * e_p_1;
+                let (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250, lyapunov_dot_t168): (f32, f32, f32, f32, f32) = if e_p_2 <= 0.5 {
+                    let sigma_int_t15 = e_p_2 * e_p_2;
                     let sigma_int_t16 = 0.5 * sigma_int_t15;
-                    (e_p_1, 1.0, sigma_int_t16, 0.0, e_p_1)
+                    (e_p_2, 1.0, sigma_int_t16, 0.0, e_p_2)
                 } else {
-                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167): (f32, f32, f32, f32, f32) = if e_p_1 <= 1.5 {
-                        let switch_6 = e_p_1 - 0.5;
-                        let rise_t122 = 1.0 - switch_6;
+                    let (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249, lyapunov_dot_t167): (f32, f32, f32, f32, f32) = if e_p_2 <= 1.5 {
+                        let switch_10 = e_p_2 - 0.5;
+                        let rise_t122 = 1.0 - switch_10;
                         let rise_t123 = rise_t122 * rise_t122;
+                        let u_d_sigma_t81 = rise_t122 * rise_t123;
+                        let force_dot_t227 = rise_t122 * u_d_sigma_t81;
+                        let force_dot_t228 = -2.0 * force_dot_t227;
                         let rise_t124 = rise_t123 * rise_t123;
-                        let rise_t125 = rise_t123 * rise_t124;
-                        let rise_t126 = 7.0 * switch_6;
-                        let rise_t127 = 7.0 + rise_t126;
-                        let rise_t128 = switch_6 * rise_t127;
-                        let rise_t129 = 4.5 + rise_t128;
-                        let rise_t130 = switch_6 * rise_t129;
-                        let rise_t131 = 2.0 + rise_t130;
-                        let rise_t132 = switch_6 * rise_t131;
-                        let rise_t133 = 0.5 + rise_t132;
-                        let rise_t134 = rise_t125 * rise_t133;
-                        let rise_10 = 1.0 - rise_t134;
-                        let u_d_sigma_t81 = rise_t122 * rise_t124;
-                        let u_d_sigma_t82 = -2.0 * u_d_sigma_t81;
-                        let u_d_sigma_t83 = rise_t122 * rise_t123;
-                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t83;
+                        let force_dot_t229 = -3.0 * rise_t124;
+                        let force_dot_t230 = force_dot_t228 + force_dot_t229;
+                        let force_dot_t231 = -4.0 * force_dot_t227;
+                        let force_dot_t232 = force_dot_t231 - rise_t124;
+                        let force_dot_t233 = -2.0 * force_dot_t232;
+                        let force_dot_t234 = -4.0 * force_dot_t230;
+                        let force_dot_t235 = force_dot_t233 + force_dot_t234;
+                        let u_d_sigma_t82 = rise_t122 * rise_t124;
+                        let u_d_sigma_t83 = -2.0 * u_d_sigma_t82;
+                        let u_d_sigma_t84 = rise_t123 * u_d_sigma_t81;
                         let u_d_sigma_t85 = -4.0 * u_d_sigma_t84;
-                        let u_d_sigma_t86 = u_d_sigma_t82 + u_d_sigma_t85;
-                        let u_d_sigma_t87 = rise_t133 * u_d_sigma_t86;
-                        let u_d_sigma_t88 = rise_t126 + rise_t127;
-                        let u_d_sigma_t89 = switch_6 * u_d_sigma_t88;
-                        let u_d_sigma_t90 = rise_t129 + u_d_sigma_t89;
-                        let u_d_sigma_t91 = switch_6 * u_d_sigma_t90;
-                        let u_d_sigma_t92 = rise_t131 + u_d_sigma_t91;
-                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t92;
-                        let u_d_sigma_t94 = u_d_sigma_t87 + u_d_sigma_t93;
-                        let u_d_sigma_t95 = -u_d_sigma_t94;
-                        let rise_int_t105 = 0.5 * switch_6;
-                        let rise_int_t106 = 0.125 + rise_int_t105;
-                        let rise_int_t107 = switch_6 * switch_6;
-                        let rise_int_t108 = 0.5 * rise_int_t107;
-                        let rise_int_t109 = rise_int_t106 + rise_int_t108;
-                        let rise_int_t110 = switch_6 * rise_int_t107;
-                        let rise_int_t111 = rise_int_t107 * rise_int_t107;
-                        let rise_int_t112 = rise_int_t110 * rise_int_t111;
-                        let rise_int_t113 = -3.0 * rise_int_t112;
-                        let rise_int_t114 = rise_int_t109 + rise_int_t113;
-                        let rise_int_t115 = rise_int_t111 * rise_int_t111;
-                        let rise_int_t116 = 7.5 * rise_int_t115;
-                        let rise_int_t117 = rise_int_t114 + rise_int_t116;
-                        let rise_int_t118 = switch_6 * rise_int_t115;
-                        let rise_int_t119 = -7.5 * rise_int_t118;
-                        let rise_int_t120 = rise_int_t117 + rise_int_t119;
-                        let rise_int_t121 = rise_int_t107 * rise_int_t115;
-                        let rise_int_t122 = 3.5 * rise_int_t121;
-                        let rise_int_t123 = rise_int_t120 + rise_int_t122;
-                        let rise_int_t124 = rise_int_t110 * rise_int_t115;
-                        let rise_int_t125 = -0.6363636 * rise_int_t124;
-                        let rise_int_6 = rise_int_t123 + rise_int_t125;
-                        let force_dot_t249 = u_d_sigma_t86 * u_d_sigma_t92;
-                        let force_dot_t250 = rise_t122 * u_d_sigma_t83;
-                        let force_dot_t251 = -4.0 * force_dot_t250;
-                        let force_dot_t252 = force_dot_t251 - rise_t124;
-                        let force_dot_t253 = -2.0 * force_dot_t252;
-                        let force_dot_t254 = -2.0 * force_dot_t250;
-                        let force_dot_t255 = -3.0 * rise_t124;
-                        let force_dot_t256 = force_dot_t254 + force_dot_t255;
-                        let force_dot_t257 = -4.0 * force_dot_t256;
-                        let force_dot_t258 = force_dot_t253 + force_dot_t257;
-                        let force_dot_t259 = rise_t133 * force_dot_t258;
-                        let force_dot_t260 = force_dot_t249 + force_dot_t259;
-                        let force_dot_t261 = 14.0 * switch_6;
-                        let force_dot_t262 = u_d_sigma_t88 + force_dot_t261;
-                        let force_dot_t263 = u_d_sigma_t88 + force_dot_t262;
-                        let force_dot_t264 = switch_6 * force_dot_t263;
-                        let force_dot_t265 = u_d_sigma_t90 + force_dot_t264;
-                        let force_dot_t266 = u_d_sigma_t90 + force_dot_t265;
-                        let force_dot_t267 = rise_t125 * force_dot_t266;
-                        let force_dot_t268 = force_dot_t249 + force_dot_t267;
-                        let force_dot_t269 = force_dot_t260 + force_dot_t268;
-                        let force_dot_t270 = -force_dot_t269;
-                        let lyapunov_dot_t141 = rise_int_t107 * rise_int_t111;
+                        let u_d_sigma_t86 = u_d_sigma_t83 + u_d_sigma_t85;
+                        let rise_t125 = rise_t123 * rise_t124;
+                        let rise_t126 = 7.0 * switch_10;
+                        let rise_t127 = 7.0 + rise_t126;
+                        let u_d_sigma_t87 = rise_t126 + rise_t127;
+                        let force_dot_t236 = 14.0 * switch_10;
+                        let force_dot_t237 = u_d_sigma_t87 + force_dot_t236;
+                        let force_dot_t238 = u_d_sigma_t87 + force_dot_t237;
+                        let rise_t128 = switch_10 * rise_t127;
+                        let rise_t129 = 4.5 + rise_t128;
+                        let u_d_sigma_t88 = switch_10 * u_d_sigma_t87;
+                        let u_d_sigma_t89 = rise_t129 + u_d_sigma_t88;
+                        let force_dot_t239 = switch_10 * force_dot_t238;
+                        let force_dot_t240 = u_d_sigma_t89 + force_dot_t239;
+                        let force_dot_t241 = u_d_sigma_t89 + force_dot_t240;
+                        let force_dot_t242 = rise_t125 * force_dot_t241;
+                        let u_d_sigma_t90 = switch_10 * u_d_sigma_t89;
+                        let rise_t130 = switch_10 * rise_t129;
+                        let rise_t131 = 2.0 + rise_t130;
+                        let u_d_sigma_t91 = rise_t131 + u_d_sigma_t90;
+                        let force_dot_t243 = u_d_sigma_t86 * u_d_sigma_t91;
+                        let force_dot_t244 = force_dot_t243 + force_dot_t242;
+                        let rise_t132 = switch_10 * rise_t131;
+                        let rise_t133 = 0.5 + rise_t132;
+                        let force_dot_t245 = rise_t133 * force_dot_t235;
+                        let force_dot_t246 = force_dot_t243 + force_dot_t245;
+                        let force_dot_t247 = force_dot_t246 + force_dot_t244;
+                        let rise_int_t105 = switch_10 * switch_10;
+                        let rise_int_t106 = rise_int_t105 * rise_int_t105;
+                        let lyapunov_dot_t141 = rise_int_t105 * rise_int_t106;
                         let lyapunov_dot_t142 = 3.0 * lyapunov_dot_t141;
-                        let lyapunov_dot_t143 = rise_int_t110 * rise_int_t110;
+                        let rise_int_t107 = switch_10 * rise_int_t105;
+                        let lyapunov_dot_t143 = rise_int_t107 * rise_int_t107;
                         let lyapunov_dot_t144 = 4.0 * lyapunov_dot_t143;
                         let lyapunov_dot_t145 = lyapunov_dot_t142 + lyapunov_dot_t144;
                         let lyapunov_dot_t146 = -3.0 * lyapunov_dot_t145;
-                        let lyapunov_dot_t147 = e_p_1 + lyapunov_dot_t146;
-                        let lyapunov_dot_t148 = 60.0 * rise_int_t112;
+                        let lyapunov_dot_t147 = e_p_2 + lyapunov_dot_t146;
+                        let rise_int_t108 = rise_int_t107 * rise_int_t106;
+                        let lyapunov_dot_t148 = 60.0 * rise_int_t108;
                         let lyapunov_dot_t149 = lyapunov_dot_t147 + lyapunov_dot_t148;
-                        let lyapunov_dot_t150 = switch_6 * rise_int_t112;
+                        let lyapunov_dot_t150 = switch_10 * rise_int_t108;
                         let lyapunov_dot_t151 = 8.0 * lyapunov_dot_t150;
-                        let lyapunov_dot_t152 = rise_int_t115 + lyapunov_dot_t151;
+                        let rise_int_t109 = rise_int_t106 * rise_int_t106;
+                        let lyapunov_dot_t152 = rise_int_t109 + lyapunov_dot_t151;
                         let lyapunov_dot_t153 = -7.5 * lyapunov_dot_t152;
                         let lyapunov_dot_t154 = lyapunov_dot_t149 + lyapunov_dot_t153;
-                        let lyapunov_dot_t155 = 2.0 * rise_int_t118;
-                        let lyapunov_dot_t156 = rise_int_t107 * rise_int_t112;
-                        let lyapunov_dot_t157 = 8.0 * lyapunov_dot_t156;
-                        let lyapunov_dot_t158 = lyapunov_dot_t155 + lyapunov_dot_t157;
+                        let lyapunov_dot_t155 = rise_int_t105 * rise_int_t108;
+                        let lyapunov_dot_t156 = 8.0 * lyapunov_dot_t155;
+                        let rise_int_t110 = switch_10 * rise_int_t109;
+                        let lyapunov_dot_t157 = 2.0 * rise_int_t110;
+                        let lyapunov_dot_t158 = lyapunov_dot_t157 + lyapunov_dot_t156;
                         let lyapunov_dot_t159 = 3.5 * lyapunov_dot_t158;
                         let lyapunov_dot_t160 = lyapunov_dot_t154 + lyapunov_dot_t159;
-                        let lyapunov_dot_t161 = 3.0 * rise_int_t121;
-                        let lyapunov_dot_t162 = rise_int_t110 * rise_int_t112;
-                        let lyapunov_dot_t163 = 8.0 * lyapunov_dot_t162;
-                        let lyapunov_dot_t164 = lyapunov_dot_t161 + lyapunov_dot_t163;
+                        let lyapunov_dot_t161 = rise_int_t107 * rise_int_t108;
+                        let lyapunov_dot_t162 = 8.0 * lyapunov_dot_t161;
+                        let rise_int_t111 = rise_int_t105 * rise_int_t109;
+                        let lyapunov_dot_t163 = 3.0 * rise_int_t111;
+                        let lyapunov_dot_t164 = lyapunov_dot_t163 + lyapunov_dot_t162;
                         let lyapunov_dot_t165 = -0.6363636 * lyapunov_dot_t164;
                         let lyapunov_dot_t166 = lyapunov_dot_t160 + lyapunov_dot_t165;
-                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t270, lyapunov_dot_t166)
+                        let u_d_sigma_t92 = rise_t133 * u_d_sigma_t86;
+                        let u_d_sigma_t93 = rise_t125 * u_d_sigma_t91;
+                        let u_d_sigma_t94 = u_d_sigma_t92 + u_d_sigma_t93;
+                        let rise_int_t112 = 0.5 * switch_10;
+                        let rise_int_t113 = 0.125 + rise_int_t112;
+                        let rise_int_t114 = 0.5 * rise_int_t105;
+                        let rise_int_t115 = rise_int_t113 + rise_int_t114;
+                        let rise_int_t116 = -3.0 * rise_int_t108;
+                        let rise_int_t117 = rise_int_t115 + rise_int_t116;
+                        let rise_int_t118 = 7.5 * rise_int_t109;
+                        let rise_int_t119 = rise_int_t117 + rise_int_t118;
+                        let rise_int_t120 = -7.5 * rise_int_t110;
+                        let rise_int_t121 = rise_int_t119 + rise_int_t120;
+                        let rise_int_t122 = 3.5 * rise_int_t111;
+                        let rise_int_t123 = rise_int_t121 + rise_int_t122;
+                        let rise_int_t124 = rise_int_t107 * rise_int_t109;
+                        let rise_int_t125 = -0.6363636 * rise_int_t124;
+                        let rise_int_6 = rise_int_t123 + rise_int_t125;
+                        let rise_t134 = rise_t125 * rise_t133;
+                        let force_dot_t248 = -force_dot_t247;
+                        let u_d_sigma_t95 = -u_d_sigma_t94;
+                        let rise_10 = 1.0 - rise_t134;
+                        (rise_10, u_d_sigma_t95, rise_int_6, force_dot_t248, lyapunov_dot_t166)
                     } else {
-                        let sigma_int_t17 = e_p_1 - 0.5113636;
+                        let sigma_int_t17 = e_p_2 - 0.5113636;
                         (1.0, 0.0, sigma_int_t17, 0.0, 1.0)
                     };
-                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t271, lyapunov_dot_t167)
+                    (u_sigma_t9, u_d_sigma_t96, sigma_int_t18, force_dot_t249, lyapunov_dot_t167)
                 };
-                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t272, lyapunov_dot_t168)
+                (u_sigma_t10, u_d_sigma_t97, sigma_int_t19, force_dot_t250, lyapunov_dot_t168)
             };
-            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t273, lyapunov_dot_t169)
+            (u_sigma_t11, u_d_sigma_t98, sigma_int_t20, force_dot_t251, lyapunov_dot_t169)
         };
-        let force_t18 = u_d_sigma_3 * e_v_1;
-        let force_t19 = force_t17 * force_t18;
-        let psi_c2: bool = (e_v_1 >= -1.0) && (e_v_1 <= 1.0);
-        let psi_t10 = u_sigma_3 + e_v_1;
+        let e_v_2 = state.v[2] - p_star[1][2];
+        let (omega_5_excess_3, u_d_omega_t47, force_dot_t274): (f32, f32, f32) = if e_v_2 < -1.0 {
+            let switch_24 = 1.0 + e_v_2;
+            let omega_5_excess_t18 = switch_24 * switch_24;
+            let u_d_omega_t32 = switch_24 * omega_5_excess_t18;
+            let force_dot_t253 = switch_24 * u_d_omega_t32;
+            let force_dot_t254 = 2.0 * force_dot_t253;
+            let omega_5_excess_t19 = omega_5_excess_t18 * omega_5_excess_t18;
+            let force_dot_t255 = 3.0 * omega_5_excess_t19;
+            let force_dot_t256 = force_dot_t254 + force_dot_t255;
+            let force_dot_t257 = 4.0 * force_dot_t253;
+            let force_dot_t258 = omega_5_excess_t19 + force_dot_t257;
+            let force_dot_t259 = 2.0 * force_dot_t258;
+            let force_dot_t260 = 4.0 * force_dot_t256;
+            let force_dot_t261 = force_dot_t259 + force_dot_t260;
+            let u_d_omega_t33 = switch_24 * omega_5_excess_t19;
+            let u_d_omega_t34 = 2.0 * u_d_omega_t33;
+            let u_d_omega_t35 = omega_5_excess_t18 * u_d_omega_t32;
+            let u_d_omega_t36 = 4.0 * u_d_omega_t35;
+            let u_d_omega_t37 = u_d_omega_t34 + u_d_omega_t36;
+            let omega_5_excess_t20 = omega_5_excess_t18 * omega_5_excess_t19;
+            let u_d_omega_t38 = -0.0013888889 * u_d_omega_t37;
+            let force_dot_t262 = -0.0013888889 * force_dot_t261;
+            let omega_5_excess_t21 = -0.0013888889 * omega_5_excess_t20;
+            (omega_5_excess_t21, u_d_omega_t38, force_dot_t262)
+        } else {
+            let (omega_5_excess_t26, u_d_omega_t46, force_dot_t273): (f32, f32, f32) = if e_v_2 <= 1.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                let switch_25 = e_v_2 - 1.0;
+                let omega_5_excess_t22 = switch_25 * switch_25;
+                let u_d_omega_t39 = switch_25 * omega_5_excess_t22;
+                let force_dot_t263 = switch_25 * u_d_omega_t39;
+                let force_dot_t264 = 2.0 * force_dot_t263;
+                let omega_5_excess_t23 = omega_5_excess_t22 * omega_5_excess_t22;
+                let force_dot_t265 = 3.0 * omega_5_excess_t23;
+                let force_dot_t266 = force_dot_t264 + force_dot_t265;
+                let force_dot_t267 = 4.0 * force_dot_t263;
+                let force_dot_t268 = omega_5_excess_t23 + force_dot_t267;
+                let force_dot_t269 = 2.0 * force_dot_t268;
+                let force_dot_t270 = 4.0 * force_dot_t266;
+                let force_dot_t271 = force_dot_t269 + force_dot_t270;
+                let u_d_omega_t40 = switch_25 * omega_5_excess_t23;
+                let u_d_omega_t41 = 2.0 * u_d_omega_t40;
+                let u_d_omega_t42 = omega_5_excess_t22 * u_d_omega_t39;
+                let u_d_omega_t43 = 4.0 * u_d_omega_t42;
+                let u_d_omega_t44 = u_d_omega_t41 + u_d_omega_t43;
+                let omega_5_excess_t24 = omega_5_excess_t22 * omega_5_excess_t23;
+                let u_d_omega_t45 = 0.0013888889 * u_d_omega_t44;
+                let force_dot_t272 = 0.0013888889 * force_dot_t271;
+                let omega_5_excess_t25 = 0.0013888889 * omega_5_excess_t24;
+                (omega_5_excess_t25, u_d_omega_t45, force_dot_t272)
+            };
+            (omega_5_excess_t26, u_d_omega_t46, force_dot_t273)
+        };
+        let u_omega_3 = e_v_2 + omega_5_excess_3;
+        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let psi_t10 = u_sigma_3 + e_v_2;
         let psi_t11 = 1.0 / psi_t10;
         let psi_t12 = omega_5_excess_3 * psi_t11;
         let psi_t13 = 1.0 + psi_t12;
         let psi_t14 = 1.0 / psi_t13;
+        let psi_c2: bool = (e_v_2 >= -1.0) && (e_v_2 <= 1.0);
         let psi_3: f32 = if psi_c2 {
             1.0
         } else {
             psi_t14
         };
-        let force_t20 = params.k * psi_3;
-        let force_t21 = u_sigma_3 * force_t20;
-        let force_t22 = force_t21 * force_t17;
-        let u_omega_3 = e_v_1 + omega_5_excess_3;
-        let lyapunov_z_3 = u_sigma_3 + u_omega_3;
+        let force_t16 = params.k * psi_3;
+        let force_t17 = u_sigma_3 * force_t16;
+        let u_d_omega_3 = 1.0 + u_d_omega_t47;
+        let force_t18 = 1.0 / u_d_omega_3;
+        let force_t19 = force_t17 * force_t18;
         let (sigma_3, force_dot_t308): (f32, f32) = if lyapunov_z_3 < -1.5 {
             (-1.0, 0.0)
         } else {
@@ -8867,69 +8866,69 @@ pub mod bounded_c5 {
                 let rise_t136 = 1.0 - rise_t135;
                 let rise_t137 = rise_t136 * rise_t136;
                 let rise_t138 = rise_t137 * rise_t137;
-                let rise_t139 = rise_t137 * rise_t138;
-                let rise_t140 = 7.0 * rise_t135;
-                let rise_t141 = 7.0 + rise_t140;
-                let rise_t142 = rise_t135 * rise_t141;
-                let rise_t143 = 4.5 + rise_t142;
-                let rise_t144 = rise_t135 * rise_t143;
-                let rise_t145 = 2.0 + rise_t144;
-                let rise_t146 = rise_t135 * rise_t145;
-                let rise_t147 = 0.5 + rise_t146;
-                let rise_t148 = rise_t139 * rise_t147;
-                let rise_11 = 1.0 - rise_t148;
-                let sigma_t8 = -rise_11;
                 let force_dot_t275 = rise_t136 * rise_t138;
                 let force_dot_t276 = 2.0 * force_dot_t275;
                 let force_dot_t277 = rise_t136 * rise_t137;
                 let force_dot_t278 = rise_t137 * force_dot_t277;
                 let force_dot_t279 = 4.0 * force_dot_t278;
                 let force_dot_t280 = force_dot_t276 + force_dot_t279;
-                let force_dot_t281 = rise_t147 * force_dot_t280;
-                let force_dot_t282 = -7.0 * rise_t135;
-                let force_dot_t283 = force_dot_t282 - rise_t141;
-                let force_dot_t284 = rise_t135 * force_dot_t283;
-                let force_dot_t285 = force_dot_t284 - rise_t143;
-                let force_dot_t286 = rise_t135 * force_dot_t285;
-                let force_dot_t287 = force_dot_t286 - rise_t145;
-                let force_dot_t288 = rise_t139 * force_dot_t287;
-                let force_dot_t289 = force_dot_t281 + force_dot_t288;
+                let rise_t139 = rise_t137 * rise_t138;
+                let rise_t140 = 7.0 * rise_t135;
+                let rise_t141 = 7.0 + rise_t140;
+                let force_dot_t281 = -7.0 * rise_t135;
+                let force_dot_t282 = force_dot_t281 - rise_t141;
+                let rise_t142 = rise_t135 * rise_t141;
+                let rise_t143 = 4.5 + rise_t142;
+                let force_dot_t283 = rise_t135 * force_dot_t282;
+                let force_dot_t284 = force_dot_t283 - rise_t143;
+                let force_dot_t285 = rise_t135 * force_dot_t284;
+                let rise_t144 = rise_t135 * rise_t143;
+                let rise_t145 = 2.0 + rise_t144;
+                let force_dot_t286 = force_dot_t285 - rise_t145;
+                let rise_t146 = rise_t135 * rise_t145;
+                let rise_t147 = 0.5 + rise_t146;
+                let force_dot_t287 = rise_t147 * force_dot_t280;
+                let force_dot_t288 = rise_t139 * force_dot_t286;
+                let force_dot_t289 = force_dot_t287 + force_dot_t288;
+                let rise_t148 = rise_t139 * rise_t147;
+                let rise_11 = 1.0 - rise_t148;
+                let sigma_t8 = -rise_11;
                 (sigma_t8, force_dot_t289)
             } else {
                 let (sigma_t10, force_dot_t306): (f32, f32) = if lyapunov_z_3 <= 0.5 {
                     (lyapunov_z_3, 1.0)
                 } else {
                     let (sigma_t9, force_dot_t305): (f32, f32) = if lyapunov_z_3 <= 1.5 {
-                        let switch_22 = lyapunov_z_3 - 0.5;
-                        let rise_t149 = 1.0 - switch_22;
+                        let switch_28 = lyapunov_z_3 - 0.5;
+                        let rise_t149 = 1.0 - switch_28;
                         let rise_t150 = rise_t149 * rise_t149;
                         let rise_t151 = rise_t150 * rise_t150;
-                        let rise_t152 = rise_t150 * rise_t151;
-                        let rise_t153 = 7.0 * switch_22;
-                        let rise_t154 = 7.0 + rise_t153;
-                        let rise_t155 = switch_22 * rise_t154;
-                        let rise_t156 = 4.5 + rise_t155;
-                        let rise_t157 = switch_22 * rise_t156;
-                        let rise_t158 = 2.0 + rise_t157;
-                        let rise_t159 = switch_22 * rise_t158;
-                        let rise_t160 = 0.5 + rise_t159;
-                        let rise_t161 = rise_t152 * rise_t160;
-                        let rise_12 = 1.0 - rise_t161;
                         let force_dot_t290 = rise_t149 * rise_t151;
                         let force_dot_t291 = -2.0 * force_dot_t290;
                         let force_dot_t292 = rise_t149 * rise_t150;
                         let force_dot_t293 = rise_t150 * force_dot_t292;
                         let force_dot_t294 = -4.0 * force_dot_t293;
                         let force_dot_t295 = force_dot_t291 + force_dot_t294;
-                        let force_dot_t296 = rise_t160 * force_dot_t295;
-                        let force_dot_t297 = rise_t153 + rise_t154;
-                        let force_dot_t298 = switch_22 * force_dot_t297;
-                        let force_dot_t299 = rise_t156 + force_dot_t298;
-                        let force_dot_t300 = switch_22 * force_dot_t299;
-                        let force_dot_t301 = rise_t158 + force_dot_t300;
-                        let force_dot_t302 = rise_t152 * force_dot_t301;
-                        let force_dot_t303 = force_dot_t296 + force_dot_t302;
+                        let rise_t152 = rise_t150 * rise_t151;
+                        let rise_t153 = 7.0 * switch_28;
+                        let rise_t154 = 7.0 + rise_t153;
+                        let force_dot_t296 = rise_t153 + rise_t154;
+                        let rise_t155 = switch_28 * rise_t154;
+                        let rise_t156 = 4.5 + rise_t155;
+                        let force_dot_t297 = switch_28 * force_dot_t296;
+                        let force_dot_t298 = rise_t156 + force_dot_t297;
+                        let force_dot_t299 = switch_28 * force_dot_t298;
+                        let rise_t157 = switch_28 * rise_t156;
+                        let rise_t158 = 2.0 + rise_t157;
+                        let force_dot_t300 = rise_t158 + force_dot_t299;
+                        let rise_t159 = switch_28 * rise_t158;
+                        let rise_t160 = 0.5 + rise_t159;
+                        let force_dot_t301 = rise_t160 * force_dot_t295;
+                        let force_dot_t302 = rise_t152 * force_dot_t300;
+                        let force_dot_t303 = force_dot_t301 + force_dot_t302;
+                        let rise_t161 = rise_t152 * rise_t160;
                         let force_dot_t304 = -force_dot_t303;
+                        let rise_12 = 1.0 - rise_t161;
                         (rise_12, force_dot_t304)
                     } else {
                         (1.0, 0.0)
@@ -8940,300 +8939,301 @@ pub mod bounded_c5 {
             };
             (sigma_t11, force_dot_t307)
         };
-        let force_t23 = sigma_3 + force_t22;
-        let force_t24 = force_t23 + force_t19;
-        let force_1 = p_star[2][1] - force_t24;
+        let force_t20 = sigma_3 + force_t19;
+        let force_t21 = u_d_sigma_3 * e_v_2;
+        let force_t22 = force_t18 * force_t21;
+        let force_t23 = force_t20 + force_t22;
+        let force_t24 = params.g - force_t23;
+        let force_2 = p_star[2][2] + force_t24;
+        let thrust_t3 = state.rot[8] * force_2;
+        let thrust = thrust_t2 + thrust_t3;
+        let force_dot_t309 = state.rot[8] * thrust;
+        let force_dot_t310 = force_dot_t309 - params.g;
+        let force_dot_t311 = force_dot_t310 - p_star[2][2];
+        let force_dot_t312 = u_d_omega_t47 * force_dot_t311;
+        let force_dot_t322: f32 = if psi_c2 {
+            0.0
+        } else {
+            let force_dot_t313 = psi_t11 * psi_t11;
+            let force_dot_t314 = force_t21 + force_dot_t311;
+            let force_dot_t315 = force_dot_t313 * force_dot_t314;
+            let force_dot_t316 = omega_5_excess_3 * force_dot_t315;
+            let force_dot_t317 = psi_t11 * force_dot_t312;
+            let force_dot_t318 = force_dot_t317 - force_dot_t316;
+            let force_dot_t319 = psi_t14 * psi_t14;
+            let force_dot_t320 = force_dot_t319 * force_dot_t318;
+            let force_dot_t321 = -force_dot_t320;
+            force_dot_t321
+        };
+        let force_dot_t323 = state.rot[5] * thrust;
+        let force_dot_t324 = force_dot_t323 - p_star[2][1];
+        let force_dot_t325 = u_d_omega_t31 * force_dot_t324;
+        let force_dot_t335: f32 = if psi_c1 {
+            0.0
+        } else {
+            let force_dot_t326 = psi_t6 * psi_t6;
+            let force_dot_t327 = force_t13 + force_dot_t324;
+            let force_dot_t328 = force_dot_t326 * force_dot_t327;
+            let force_dot_t329 = omega_5_excess_2 * force_dot_t328;
+            let force_dot_t330 = psi_t6 * force_dot_t325;
+            let force_dot_t331 = force_dot_t330 - force_dot_t329;
+            let force_dot_t332 = psi_t9 * psi_t9;
+            let force_dot_t333 = force_dot_t332 * force_dot_t331;
+            let force_dot_t334 = -force_dot_t333;
+            force_dot_t334
+        };
+        let force_dot_t336 = state.rot[2] * thrust;
+        let force_dot_t337 = force_dot_t336 - p_star[2][0];
+        let force_dot_t338 = u_d_omega_t15 * force_dot_t337;
+        let force_dot_t348: f32 = if psi_c0 {
+            0.0
+        } else {
+            let force_dot_t339 = psi_t1 * psi_t1;
+            let force_dot_t340 = force_t5 + force_dot_t337;
+            let force_dot_t341 = force_dot_t339 * force_dot_t340;
+            let force_dot_t342 = omega_5_excess * force_dot_t341;
+            let force_dot_t343 = psi_t1 * force_dot_t338;
+            let force_dot_t344 = force_dot_t343 - force_dot_t342;
+            let force_dot_t345 = psi_t4 * psi_t4;
+            let force_dot_t346 = force_dot_t345 * force_dot_t344;
+            let force_dot_t347 = -force_dot_t346;
+            force_dot_t347
+        };
+        let force_dot_t349 = params.k * force_dot_t348;
+        let force_dot_t350 = u_sigma * force_dot_t349;
+        let force_dot_t351 = force_t0 * force_t5;
+        let force_dot_t352 = force_dot_t351 + force_dot_t350;
+        let force_dot_t353 = force_dot_t68 * force_dot_t337;
+        let force_dot_t354 = force_t2 * force_t2;
+        let force_dot_t355 = force_dot_t354 * force_dot_t353;
+        let force_dot_t356 = force_t2 * force_dot_t352;
+        let force_dot_t357 = force_t1 * force_dot_t355;
+        let force_dot_t358 = force_dot_t356 - force_dot_t357;
+        let force_dot_t359 = force_dot_t337 + force_dot_t338;
+        let force_dot_t360 = force_t5 + force_dot_t359;
+        let force_dot_t361 = force_dot_t102 * force_dot_t360;
+        let force_dot_t362 = force_dot_t361 + force_dot_t358;
+        let force_dot_t363 = force_t5 * force_dot_t355;
+        let force_dot_t364 = u_d_sigma * force_dot_t337;
+        let force_dot_t365 = e_v_0 * force_dot_t46;
+        let force_dot_t366 = e_v_0 * force_dot_t365;
+        let force_dot_t367 = force_dot_t366 + force_dot_t364;
+        let force_dot_t368 = force_t2 * force_dot_t367;
+        let force_dot_t369 = force_dot_t368 - force_dot_t363;
+        let force_dot_t370 = force_dot_t362 + force_dot_t369;
+        let force_dot_t371 = params.k * force_dot_t335;
+        let force_dot_t372 = u_sigma_2 * force_dot_t371;
+        let force_dot_t373 = force_t8 * force_t13;
+        let force_dot_t374 = force_dot_t373 + force_dot_t372;
+        let force_dot_t375 = force_dot_t171 * force_dot_t324;
+        let force_dot_t376 = force_t10 * force_t10;
+        let force_dot_t377 = force_dot_t376 * force_dot_t375;
+        let force_dot_t378 = force_t10 * force_dot_t374;
+        let force_dot_t379 = force_t9 * force_dot_t377;
+        let force_dot_t380 = force_dot_t378 - force_dot_t379;
+        let force_dot_t381 = force_dot_t324 + force_dot_t325;
+        let force_dot_t382 = force_t13 + force_dot_t381;
+        let force_dot_t383 = force_dot_t205 * force_dot_t382;
+        let force_dot_t384 = force_dot_t383 + force_dot_t380;
+        let force_dot_t385 = force_t13 * force_dot_t377;
+        let force_dot_t386 = u_d_sigma_2 * force_dot_t324;
+        let force_dot_t387 = e_v_1 * force_dot_t149;
+        let force_dot_t388 = e_v_1 * force_dot_t387;
+        let force_dot_t389 = force_dot_t388 + force_dot_t386;
+        let force_dot_t390 = force_t10 * force_dot_t389;
+        let force_dot_t391 = force_dot_t390 - force_dot_t385;
+        let force_dot_t392 = force_dot_t384 + force_dot_t391;
+        let force_dot_1 = p_star[3][1] - force_dot_t392;
+        let force_dot_0 = p_star[3][0] - force_dot_t370;
+        let r_star_dot_t0 = force_0 * force_dot_0;
+        let r_star_dot_t1 = force_1 * force_dot_1;
+        let r_star_dot_t2 = r_star_dot_t0 + r_star_dot_t1;
+        let force_dot_t393 = params.k * force_dot_t322;
+        let force_dot_t394 = u_sigma_3 * force_dot_t393;
+        let force_dot_t395 = force_t16 * force_t21;
+        let force_dot_t396 = force_dot_t395 + force_dot_t394;
+        let force_dot_t397 = force_dot_t274 * force_dot_t311;
+        let force_dot_t398 = force_t18 * force_t18;
+        let force_dot_t399 = force_dot_t398 * force_dot_t397;
+        let force_dot_t400 = force_t18 * force_dot_t396;
+        let force_dot_t401 = force_t17 * force_dot_t399;
+        let force_dot_t402 = force_dot_t400 - force_dot_t401;
+        let force_dot_t403 = force_dot_t311 + force_dot_t312;
+        let force_dot_t404 = force_t21 + force_dot_t403;
+        let force_dot_t405 = force_dot_t308 * force_dot_t404;
+        let force_dot_t406 = force_dot_t405 + force_dot_t402;
+        let force_dot_t407 = force_t21 * force_dot_t399;
+        let force_dot_t408 = u_d_sigma_3 * force_dot_t311;
+        let force_dot_t409 = e_v_2 * force_dot_t252;
+        let force_dot_t410 = e_v_2 * force_dot_t409;
+        let force_dot_t411 = force_dot_t410 + force_dot_t408;
+        let force_dot_t412 = force_t18 * force_dot_t411;
+        let force_dot_t413 = force_dot_t412 - force_dot_t407;
+        let force_dot_t414 = force_dot_t406 + force_dot_t413;
+        let force_dot_2 = p_star[3][2] - force_dot_t414;
+        let r_star_dot_t3 = force_2 * force_dot_2;
+        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
+        let r_star_t0 = force_0 * force_0;
         let r_star_t1 = force_1 * force_1;
         let r_star_t2 = r_star_t0 + r_star_t1;
         let r_star_t3 = force_2 * force_2;
         let r_star_t4 = r_star_t2 + r_star_t3;
         let r_star_t5 = libm::sqrtf(r_star_t4);
         let r_star_t6 = 1.0 / r_star_t5;
-        let r_star_2 = force_2 * r_star_t6;
-        let omega_t0 = state.rot[5] * r_star_2;
-        let r_star_1 = force_1 * r_star_t6;
-        let omega_t1 = state.rot[8] * r_star_1;
-        let omega_t2 = omega_t0 - omega_t1;
-        let omega_t3 = params.k_r * omega_t2;
-        let thrust_t0 = state.rot[2] * force_0;
-        let thrust_t1 = state.rot[5] * force_1;
-        let thrust_t2 = thrust_t0 + thrust_t1;
-        let thrust_t3 = state.rot[8] * force_2;
-        let thrust = thrust_t2 + thrust_t3;
-        let force_dot_t309 = state.rot[8] * thrust;
-        let force_dot_t310 = force_dot_t309 - params.g;
-        let force_dot_t311 = force_dot_t310 - p_star[2][2];
-        let force_dot_t312 = u_d_omega_t15 * force_dot_t311;
-        let force_dot_t313 = force_dot_t311 + force_dot_t312;
-        let force_dot_t314 = force_t1 + force_dot_t313;
-        let force_dot_t315 = force_dot_t102 * force_dot_t314;
-        let force_dot_t316 = force_t3 * force_t1;
-        let force_dot_t326: f32 = if psi_c0 {
-            0.0
-        } else {
-            let force_dot_t317 = psi_t4 * psi_t4;
-            let force_dot_t318 = psi_t1 * force_dot_t312;
-            let force_dot_t319 = psi_t1 * psi_t1;
-            let force_dot_t320 = force_t1 + force_dot_t311;
-            let force_dot_t321 = force_dot_t319 * force_dot_t320;
-            let force_dot_t322 = omega_5_excess * force_dot_t321;
-            let force_dot_t323 = force_dot_t318 - force_dot_t322;
-            let force_dot_t324 = force_dot_t317 * force_dot_t323;
-            let force_dot_t325 = -force_dot_t324;
-            force_dot_t325
-        };
-        let force_dot_t327 = params.k * force_dot_t326;
-        let force_dot_t328 = u_sigma * force_dot_t327;
-        let force_dot_t329 = force_dot_t316 + force_dot_t328;
-        let force_dot_t330 = force_t0 * force_dot_t329;
-        let force_dot_t331 = force_t0 * force_t0;
-        let force_dot_t332 = force_dot_t21 * force_dot_t311;
-        let force_dot_t333 = force_dot_t331 * force_dot_t332;
-        let force_dot_t334 = force_t4 * force_dot_t333;
-        let force_dot_t335 = force_dot_t330 - force_dot_t334;
-        let force_dot_t336 = force_dot_t315 + force_dot_t335;
-        let force_dot_t337 = force_t1 * force_dot_t333;
-        let force_dot_t338 = e_v_2 * force_dot_t68;
-        let force_dot_t339 = e_v_2 * force_dot_t338;
-        let force_dot_t340 = u_d_sigma * force_dot_t311;
-        let force_dot_t341 = force_dot_t339 + force_dot_t340;
-        let force_dot_t342 = force_t0 * force_dot_t341;
-        let force_dot_t343 = force_dot_t342 - force_dot_t337;
-        let force_dot_t344 = force_dot_t336 + force_dot_t343;
-        let force_dot_2 = p_star[3][2] - force_dot_t344;
-        let r_star_dot_t0 = r_star_t6 * force_dot_2;
-        let r_star_dot_t1 = r_star_t6 * r_star_t6;
-        let force_dot_t345 = state.rot[2] * thrust;
-        let force_dot_t346 = force_dot_t345 - p_star[2][0];
-        let force_dot_t347 = u_d_omega_t31 * force_dot_t346;
-        let force_dot_t348 = force_dot_t346 + force_dot_t347;
-        let force_dot_t349 = force_t10 + force_dot_t348;
-        let force_dot_t350 = force_dot_t205 * force_dot_t349;
-        let force_dot_t351 = force_t12 * force_t10;
-        let force_dot_t361: f32 = if psi_c1 {
-            0.0
-        } else {
-            let force_dot_t352 = psi_t9 * psi_t9;
-            let force_dot_t353 = psi_t6 * force_dot_t347;
-            let force_dot_t354 = psi_t6 * psi_t6;
-            let force_dot_t355 = force_t10 + force_dot_t346;
-            let force_dot_t356 = force_dot_t354 * force_dot_t355;
-            let force_dot_t357 = omega_5_excess_2 * force_dot_t356;
-            let force_dot_t358 = force_dot_t353 - force_dot_t357;
-            let force_dot_t359 = force_dot_t352 * force_dot_t358;
-            let force_dot_t360 = -force_dot_t359;
-            force_dot_t360
-        };
-        let force_dot_t362 = params.k * force_dot_t361;
-        let force_dot_t363 = u_sigma_2 * force_dot_t362;
-        let force_dot_t364 = force_dot_t351 + force_dot_t363;
-        let force_dot_t365 = force_t9 * force_dot_t364;
-        let force_dot_t366 = force_t9 * force_t9;
-        let force_dot_t367 = force_dot_t124 * force_dot_t346;
-        let force_dot_t368 = force_dot_t366 * force_dot_t367;
-        let force_dot_t369 = force_t13 * force_dot_t368;
-        let force_dot_t370 = force_dot_t365 - force_dot_t369;
-        let force_dot_t371 = force_dot_t350 + force_dot_t370;
-        let force_dot_t372 = force_t10 * force_dot_t368;
-        let force_dot_t373 = e_v_0 * force_dot_t171;
-        let force_dot_t374 = e_v_0 * force_dot_t373;
-        let force_dot_t375 = u_d_sigma_2 * force_dot_t346;
-        let force_dot_t376 = force_dot_t374 + force_dot_t375;
-        let force_dot_t377 = force_t9 * force_dot_t376;
-        let force_dot_t378 = force_dot_t377 - force_dot_t372;
-        let force_dot_t379 = force_dot_t371 + force_dot_t378;
-        let force_dot_0 = p_star[3][0] - force_dot_t379;
-        let r_star_dot_t2 = force_0 * force_dot_0;
-        let force_dot_t380 = state.rot[5] * thrust;
-        let force_dot_t381 = force_dot_t380 - p_star[2][1];
-        let force_dot_t382 = u_d_omega_t47 * force_dot_t381;
-        let force_dot_t383 = force_dot_t381 + force_dot_t382;
-        let force_dot_t384 = force_t18 + force_dot_t383;
-        let force_dot_t385 = force_dot_t308 * force_dot_t384;
-        let force_dot_t386 = force_t20 * force_t18;
-        let force_dot_t396: f32 = if psi_c2 {
-            0.0
-        } else {
-            let force_dot_t387 = psi_t14 * psi_t14;
-            let force_dot_t388 = psi_t11 * force_dot_t382;
-            let force_dot_t389 = psi_t11 * psi_t11;
-            let force_dot_t390 = force_t18 + force_dot_t381;
-            let force_dot_t391 = force_dot_t389 * force_dot_t390;
-            let force_dot_t392 = omega_5_excess_3 * force_dot_t391;
-            let force_dot_t393 = force_dot_t388 - force_dot_t392;
-            let force_dot_t394 = force_dot_t387 * force_dot_t393;
-            let force_dot_t395 = -force_dot_t394;
-            force_dot_t395
-        };
-        let force_dot_t397 = params.k * force_dot_t396;
-        let force_dot_t398 = u_sigma_3 * force_dot_t397;
-        let force_dot_t399 = force_dot_t386 + force_dot_t398;
-        let force_dot_t400 = force_t17 * force_dot_t399;
-        let force_dot_t401 = force_t17 * force_t17;
-        let force_dot_t402 = force_dot_t227 * force_dot_t381;
-        let force_dot_t403 = force_dot_t401 * force_dot_t402;
-        let force_dot_t404 = force_t21 * force_dot_t403;
-        let force_dot_t405 = force_dot_t400 - force_dot_t404;
-        let force_dot_t406 = force_dot_t385 + force_dot_t405;
-        let force_dot_t407 = force_t18 * force_dot_t403;
-        let force_dot_t408 = e_v_1 * force_dot_t274;
-        let force_dot_t409 = e_v_1 * force_dot_t408;
-        let force_dot_t410 = u_d_sigma_3 * force_dot_t381;
-        let force_dot_t411 = force_dot_t409 + force_dot_t410;
-        let force_dot_t412 = force_t17 * force_dot_t411;
-        let force_dot_t413 = force_dot_t412 - force_dot_t407;
-        let force_dot_t414 = force_dot_t406 + force_dot_t413;
-        let force_dot_1 = p_star[3][1] - force_dot_t414;
-        let r_star_dot_t3 = force_1 * force_dot_1;
-        let r_star_dot_t4 = r_star_dot_t2 + r_star_dot_t3;
-        let r_star_dot_t5 = force_2 * force_dot_2;
-        let r_star_dot_t6 = r_star_dot_t4 + r_star_dot_t5;
-        let r_star_dot_t7 = r_star_t6 * r_star_dot_t6;
-        let r_star_dot_t8 = r_star_dot_t1 * r_star_dot_t7;
-        let r_star_dot_t9 = force_2 * r_star_dot_t8;
-        let r_star_dot_2 = r_star_dot_t0 - r_star_dot_t9;
-        let omega_t4 = r_star_1 * r_star_dot_2;
-        let r_star_dot_t10 = r_star_t6 * force_dot_1;
-        let r_star_dot_t11 = force_1 * r_star_dot_t8;
-        let r_star_dot_1 = r_star_dot_t10 - r_star_dot_t11;
-        let omega_t5 = r_star_2 * r_star_dot_1;
-        let omega_t6 = omega_t4 - omega_t5;
-        let omega_t7 = omega_t3 + omega_t6;
-        let omega_t8 = r_star_t5 / params.w;
-        let dv_pv_de_v3_1 = u_d_omega_3 * lyapunov_z_3;
-        let omega_t9 = state.rot[8] * dv_pv_de_v3_1;
-        let dv_pv_de_v3_2 = u_d_omega * lyapunov_z;
-        let omega_t10 = state.rot[5] * dv_pv_de_v3_2;
-        let omega_t11 = omega_t10 - omega_t9;
-        let omega_t12 = omega_t8 * omega_t11;
-        let omega_t13 = omega_t7 - omega_t12;
-        let omega_t14 = state.rot[2] * omega_t13;
+        let r_star_dot_t5 = r_star_t6 * r_star_dot_t4;
+        let r_star_dot_t6 = r_star_t6 * r_star_t6;
+        let r_star_dot_t7 = r_star_dot_t6 * r_star_dot_t5;
+        let r_star_dot_t8 = r_star_t6 * force_dot_2;
+        let r_star_dot_t9 = force_2 * r_star_dot_t7;
+        let r_star_dot_2 = r_star_dot_t8 - r_star_dot_t9;
+        let r_star_dot_t10 = r_star_t6 * force_dot_0;
+        let r_star_dot_t11 = force_0 * r_star_dot_t7;
+        let r_star_dot_0 = r_star_dot_t10 - r_star_dot_t11;
         let r_star_0 = force_0 * r_star_t6;
-        let omega_t15 = state.rot[8] * r_star_0;
-        let omega_t16 = state.rot[2] * r_star_2;
-        let omega_t17 = omega_t15 - omega_t16;
-        let omega_t18 = params.k_r * omega_t17;
-        let r_star_dot_t12 = r_star_t6 * force_dot_0;
-        let r_star_dot_t13 = force_0 * r_star_dot_t8;
-        let r_star_dot_0 = r_star_dot_t12 - r_star_dot_t13;
-        let omega_t19 = r_star_2 * r_star_dot_0;
-        let omega_t20 = r_star_0 * r_star_dot_2;
-        let omega_t21 = omega_t19 - omega_t20;
-        let omega_t22 = omega_t18 + omega_t21;
-        let dv_pv_de_v3_0 = u_d_omega_2 * lyapunov_z_2;
-        let omega_t23 = state.rot[8] * dv_pv_de_v3_0;
-        let omega_t24 = state.rot[2] * dv_pv_de_v3_2;
-        let omega_t25 = omega_t23 - omega_t24;
-        let omega_t26 = omega_t8 * omega_t25;
-        let omega_t27 = omega_t22 - omega_t26;
-        let omega_t28 = state.rot[5] * omega_t27;
-        let omega_t29 = omega_t14 + omega_t28;
-        let omega_t30 = state.rot[2] * r_star_1;
-        let omega_t31 = state.rot[5] * r_star_0;
+        let r_star_2 = force_2 * r_star_t6;
+        let omega_t0 = r_star_2 * r_star_dot_0;
+        let omega_t1 = r_star_0 * r_star_dot_2;
+        let omega_t2 = omega_t0 - omega_t1;
+        let omega_t3 = state.rot[8] * r_star_0;
+        let omega_t4 = state.rot[2] * r_star_2;
+        let omega_t5 = omega_t3 - omega_t4;
+        let omega_t6 = params.k_r * omega_t5;
+        let omega_t7 = omega_t6 + omega_t2;
+        let dv_pv_de_v3_2 = u_d_omega_3 * lyapunov_z_3;
+        let dv_pv_de_v3_0 = u_d_omega * lyapunov_z;
+        let omega_t8 = state.rot[8] * dv_pv_de_v3_0;
+        let omega_t9 = state.rot[2] * dv_pv_de_v3_2;
+        let omega_t10 = omega_t8 - omega_t9;
+        let omega_t11 = r_star_t5 / params.w;
+        let omega_t12 = omega_t11 * omega_t10;
+        let omega_t13 = omega_t7 - omega_t12;
+        let r_star_dot_t12 = force_1 * r_star_dot_t7;
+        let r_star_dot_t13 = r_star_t6 * force_dot_1;
+        let r_star_dot_1 = r_star_dot_t13 - r_star_dot_t12;
+        let r_star_1 = force_1 * r_star_t6;
+        let omega_t14 = r_star_1 * r_star_dot_2;
+        let omega_t15 = r_star_2 * r_star_dot_1;
+        let omega_t16 = omega_t14 - omega_t15;
+        let omega_t17 = state.rot[5] * r_star_2;
+        let omega_t18 = state.rot[8] * r_star_1;
+        let omega_t19 = omega_t17 - omega_t18;
+        let omega_t20 = params.k_r * omega_t19;
+        let omega_t21 = omega_t20 + omega_t16;
+        let dv_pv_de_v3_1 = u_d_omega_2 * lyapunov_z_2;
+        let omega_t22 = state.rot[8] * dv_pv_de_v3_1;
+        let omega_t23 = state.rot[5] * dv_pv_de_v3_2;
+        let omega_t24 = omega_t23 - omega_t22;
+        let omega_t25 = omega_t11 * omega_t24;
+        let omega_t26 = omega_t21 - omega_t25;
+        let omega_t27 = state.rot[0] * omega_t26;
+        let omega_t28 = state.rot[3] * omega_t13;
+        let omega_t29 = omega_t27 + omega_t28;
+        let omega_t30 = r_star_0 * r_star_dot_1;
+        let omega_t31 = r_star_1 * r_star_dot_0;
         let omega_t32 = omega_t30 - omega_t31;
-        let omega_t33 = params.k_r * omega_t32;
-        let omega_t34 = r_star_0 * r_star_dot_1;
-        let omega_t35 = r_star_1 * r_star_dot_0;
-        let omega_t36 = omega_t34 - omega_t35;
-        let omega_t37 = omega_t33 + omega_t36;
+        let omega_t33 = state.rot[2] * r_star_1;
+        let omega_t34 = state.rot[5] * r_star_0;
+        let omega_t35 = omega_t33 - omega_t34;
+        let omega_t36 = params.k_r * omega_t35;
+        let omega_t37 = omega_t36 + omega_t32;
         let omega_t38 = state.rot[5] * dv_pv_de_v3_0;
         let omega_t39 = state.rot[2] * dv_pv_de_v3_1;
         let omega_t40 = omega_t39 - omega_t38;
-        let omega_t41 = omega_t8 * omega_t40;
+        let omega_t41 = omega_t11 * omega_t40;
         let omega_t42 = omega_t37 - omega_t41;
-        let omega_t43 = state.rot[8] * omega_t42;
-        let omega_t44 = omega_t29 + omega_t43;
-        let omega_2 = params.yaw_rate + omega_t44;
-        let lyapunov_t0 = params.k * sigma_int_2;
-        let lyapunov_t1 = lyapunov_z_2 * lyapunov_z_2;
-        let lyapunov_t2 = 0.5 * lyapunov_t1;
-        let lyapunov = lyapunov_t0 + lyapunov_t2;
-        let lyapunov_t3 = params.k * sigma_int_3;
-        let lyapunov_t4 = lyapunov_z_3 * lyapunov_z_3;
-        let lyapunov_t5 = 0.5 * lyapunov_t4;
-        let lyapunov_2 = lyapunov_t3 + lyapunov_t5;
+        let omega_t43 = state.rot[6] * omega_t42;
+        let omega_0 = omega_t29 + omega_t43;
+        let omega_t44 = state.rot[1] * omega_t26;
+        let omega_t45 = state.rot[4] * omega_t13;
+        let omega_t46 = omega_t44 + omega_t45;
+        let omega_t47 = state.rot[7] * omega_t42;
+        let omega_1 = omega_t46 + omega_t47;
+        let lyapunov_dot_t171 = state.rot[0] * omega_1;
+        let lyapunov_dot_t172 = state.rot[1] * omega_0;
+        let lyapunov_dot_t173 = lyapunov_dot_t171 - lyapunov_dot_t172;
+        let lyapunov_dot_t174 = r_star_0 * lyapunov_dot_t173;
+        let lyapunov_dot_t175 = state.rot[2] * r_star_dot_0;
+        let lyapunov_dot_t176 = lyapunov_dot_t174 + lyapunov_dot_t175;
+        let lyapunov_dot_t177 = state.rot[3] * omega_1;
+        let lyapunov_dot_t178 = state.rot[4] * omega_0;
+        let lyapunov_dot_t179 = lyapunov_dot_t177 - lyapunov_dot_t178;
+        let lyapunov_dot_t180 = r_star_1 * lyapunov_dot_t179;
+        let lyapunov_dot_t181 = state.rot[5] * r_star_dot_1;
+        let lyapunov_dot_t182 = lyapunov_dot_t180 + lyapunov_dot_t181;
+        let lyapunov_dot_t183 = lyapunov_dot_t176 + lyapunov_dot_t182;
+        let lyapunov_dot_t184 = state.rot[6] * omega_1;
+        let lyapunov_dot_t185 = state.rot[7] * omega_0;
+        let lyapunov_dot_t186 = lyapunov_dot_t184 - lyapunov_dot_t185;
+        let lyapunov_dot_t187 = r_star_2 * lyapunov_dot_t186;
+        let lyapunov_dot_t188 = state.rot[8] * r_star_dot_2;
+        let lyapunov_dot_t189 = lyapunov_dot_t187 + lyapunov_dot_t188;
+        let lyapunov_dot_t190 = lyapunov_dot_t183 + lyapunov_dot_t189;
+        let lyapunov_dot_t191 = lyapunov_z * force_dot_t360;
+        let lyapunov_dot_t192 = e_v_0 * lyapunov_dot_t56;
+        let lyapunov_dot_t193 = params.k * lyapunov_dot_t192;
+        let lyapunov_dot_t194 = lyapunov_dot_t193 + lyapunov_dot_t191;
+        let lyapunov_dot_t195 = lyapunov_z_2 * force_dot_t382;
+        let lyapunov_dot_t196 = e_v_1 * lyapunov_dot_t113;
+        let lyapunov_dot_t197 = params.k * lyapunov_dot_t196;
+        let lyapunov_dot_t198 = lyapunov_dot_t197 + lyapunov_dot_t195;
+        let lyapunov_dot_t199 = lyapunov_dot_t194 + lyapunov_dot_t198;
+        let lyapunov_dot_t200 = lyapunov_z_3 * force_dot_t404;
+        let lyapunov_dot_t201 = e_v_2 * lyapunov_dot_t170;
+        let lyapunov_dot_t202 = params.k * lyapunov_dot_t201;
+        let lyapunov_dot_t203 = lyapunov_dot_t202 + lyapunov_dot_t200;
+        let lyapunov_dot_t204 = lyapunov_dot_t199 + lyapunov_dot_t203;
+        let lyapunov_dot_t205 = params.w * lyapunov_dot_t190;
+        let lyapunov_dot = lyapunov_dot_t204 - lyapunov_dot_t205;
+        let omega_t48 = state.rot[2] * omega_t26;
+        let omega_t49 = state.rot[5] * omega_t13;
+        let omega_t50 = omega_t48 + omega_t49;
+        let omega_t51 = state.rot[8] * omega_t42;
+        let omega_t52 = omega_t50 + omega_t51;
+        let lyapunov_dot_formula_t0 = omega_t19 * omega_t19;
+        let lyapunov_dot_formula_t1 = omega_t5 * omega_t5;
+        let lyapunov_dot_formula_t2 = lyapunov_dot_formula_t0 + lyapunov_dot_formula_t1;
+        let lyapunov_dot_formula_t3 = omega_t35 * omega_t35;
+        let lyapunov_dot_formula_t4 = lyapunov_dot_formula_t2 + lyapunov_dot_formula_t3;
+        let lyapunov_dot_formula_t5 = params.k_r * params.w;
+        let lyapunov_dot_formula_t6 = lyapunov_dot_formula_t5 * lyapunov_dot_formula_t4;
+        let lyapunov_dot_formula_t7 = sigma * dv_pv_de_v3_0;
+        let lyapunov_dot_formula_t8 = params.k * u_sigma;
+        let lyapunov_dot_formula_t9 = u_sigma * lyapunov_dot_formula_t8;
+        let lyapunov_dot_formula_t10 = lyapunov_dot_formula_t9 + lyapunov_dot_formula_t7;
+        let lyapunov_dot_formula_t11 = sigma_2 * dv_pv_de_v3_1;
+        let lyapunov_dot_formula_t12 = params.k * u_sigma_2;
+        let lyapunov_dot_formula_t13 = u_sigma_2 * lyapunov_dot_formula_t12;
+        let lyapunov_dot_formula_t14 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t11;
+        let lyapunov_dot_formula_t15 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t14;
+        let lyapunov_dot_formula_t16 = sigma_3 * dv_pv_de_v3_2;
+        let lyapunov_dot_formula_t17 = params.k * u_sigma_3;
+        let lyapunov_dot_formula_t18 = u_sigma_3 * lyapunov_dot_formula_t17;
+        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t18 + lyapunov_dot_formula_t16;
+        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t19;
+        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t20 + lyapunov_dot_formula_t6;
+        let lyapunov_t0 = state.rot[2] * r_star_0;
+        let lyapunov_t1 = state.rot[5] * r_star_1;
+        let lyapunov_t2 = lyapunov_t0 + lyapunov_t1;
+        let lyapunov_t3 = state.rot[8] * r_star_2;
+        let lyapunov_t4 = lyapunov_t2 + lyapunov_t3;
+        let lyapunov_t5 = lyapunov_z * lyapunov_z;
+        let lyapunov_t6 = 0.5 * lyapunov_t5;
+        let lyapunov_t7 = params.k * sigma_int;
+        let lyapunov = lyapunov_t7 + lyapunov_t6;
+        let lyapunov_t8 = lyapunov_z_2 * lyapunov_z_2;
+        let lyapunov_t9 = 0.5 * lyapunov_t8;
+        let lyapunov_t10 = params.k * sigma_int_2;
+        let lyapunov_2 = lyapunov_t10 + lyapunov_t9;
         let v_pv3_t0 = lyapunov + lyapunov_2;
-        let lyapunov_t6 = params.k * sigma_int;
-        let lyapunov_t7 = lyapunov_z * lyapunov_z;
-        let lyapunov_t8 = 0.5 * lyapunov_t7;
-        let lyapunov_3 = lyapunov_t6 + lyapunov_t8;
+        let lyapunov_t11 = lyapunov_z_3 * lyapunov_z_3;
+        let lyapunov_t12 = 0.5 * lyapunov_t11;
+        let lyapunov_t13 = params.k * sigma_int_3;
+        let lyapunov_3 = lyapunov_t13 + lyapunov_t12;
         let v_pv3 = v_pv3_t0 + lyapunov_3;
-        let lyapunov_t9 = state.rot[2] * r_star_0;
-        let lyapunov_t10 = state.rot[5] * r_star_1;
-        let lyapunov_t11 = lyapunov_t9 + lyapunov_t10;
-        let lyapunov_t12 = state.rot[8] * r_star_2;
-        let lyapunov_t13 = lyapunov_t11 + lyapunov_t12;
-        let lyapunov_t14 = 1.0 - lyapunov_t13;
+        let lyapunov_t14 = 1.0 - lyapunov_t4;
         let lyapunov_t15 = params.w * lyapunov_t14;
         let lyapunov_4 = v_pv3 + lyapunov_t15;
-        let lyapunov_dot_t171 = e_v_0 * lyapunov_dot_t113;
-        let lyapunov_dot_t172 = params.k * lyapunov_dot_t171;
-        let lyapunov_dot_t173 = lyapunov_z_2 * force_dot_t349;
-        let lyapunov_dot_t174 = lyapunov_dot_t172 + lyapunov_dot_t173;
-        let lyapunov_dot_t175 = e_v_1 * lyapunov_dot_t170;
-        let lyapunov_dot_t176 = params.k * lyapunov_dot_t175;
-        let lyapunov_dot_t177 = lyapunov_z_3 * force_dot_t384;
-        let lyapunov_dot_t178 = lyapunov_dot_t176 + lyapunov_dot_t177;
-        let lyapunov_dot_t179 = lyapunov_dot_t174 + lyapunov_dot_t178;
-        let lyapunov_dot_t180 = e_v_2 * lyapunov_dot_t56;
-        let lyapunov_dot_t181 = params.k * lyapunov_dot_t180;
-        let lyapunov_dot_t182 = lyapunov_z * force_dot_t314;
-        let lyapunov_dot_t183 = lyapunov_dot_t181 + lyapunov_dot_t182;
-        let lyapunov_dot_t184 = lyapunov_dot_t179 + lyapunov_dot_t183;
-        let omega_t45 = state.rot[1] * omega_t13;
-        let omega_t46 = state.rot[4] * omega_t27;
-        let omega_t47 = omega_t45 + omega_t46;
-        let omega_t48 = state.rot[7] * omega_t42;
-        let omega_1 = omega_t47 + omega_t48;
-        let lyapunov_dot_t185 = state.rot[0] * omega_1;
-        let omega_t49 = state.rot[0] * omega_t13;
-        let omega_t50 = state.rot[3] * omega_t27;
-        let omega_t51 = omega_t49 + omega_t50;
-        let omega_t52 = state.rot[6] * omega_t42;
-        let omega_0 = omega_t51 + omega_t52;
-        let lyapunov_dot_t186 = state.rot[1] * omega_0;
-        let lyapunov_dot_t187 = lyapunov_dot_t185 - lyapunov_dot_t186;
-        let lyapunov_dot_t188 = r_star_0 * lyapunov_dot_t187;
-        let lyapunov_dot_t189 = state.rot[2] * r_star_dot_0;
-        let lyapunov_dot_t190 = lyapunov_dot_t188 + lyapunov_dot_t189;
-        let lyapunov_dot_t191 = state.rot[3] * omega_1;
-        let lyapunov_dot_t192 = state.rot[4] * omega_0;
-        let lyapunov_dot_t193 = lyapunov_dot_t191 - lyapunov_dot_t192;
-        let lyapunov_dot_t194 = r_star_1 * lyapunov_dot_t193;
-        let lyapunov_dot_t195 = state.rot[5] * r_star_dot_1;
-        let lyapunov_dot_t196 = lyapunov_dot_t194 + lyapunov_dot_t195;
-        let lyapunov_dot_t197 = lyapunov_dot_t190 + lyapunov_dot_t196;
-        let lyapunov_dot_t198 = state.rot[6] * omega_1;
-        let lyapunov_dot_t199 = state.rot[7] * omega_0;
-        let lyapunov_dot_t200 = lyapunov_dot_t198 - lyapunov_dot_t199;
-        let lyapunov_dot_t201 = r_star_2 * lyapunov_dot_t200;
-        let lyapunov_dot_t202 = state.rot[8] * r_star_dot_2;
-        let lyapunov_dot_t203 = lyapunov_dot_t201 + lyapunov_dot_t202;
-        let lyapunov_dot_t204 = lyapunov_dot_t197 + lyapunov_dot_t203;
-        let lyapunov_dot_t205 = params.w * lyapunov_dot_t204;
-        let lyapunov_dot = lyapunov_dot_t184 - lyapunov_dot_t205;
-        let lyapunov_dot_formula_t0 = params.k * u_sigma_2;
-        let lyapunov_dot_formula_t1 = u_sigma_2 * lyapunov_dot_formula_t0;
-        let lyapunov_dot_formula_t2 = sigma_2 * dv_pv_de_v3_0;
-        let lyapunov_dot_formula_t3 = lyapunov_dot_formula_t1 + lyapunov_dot_formula_t2;
-        let lyapunov_dot_formula_t4 = params.k * u_sigma_3;
-        let lyapunov_dot_formula_t5 = u_sigma_3 * lyapunov_dot_formula_t4;
-        let lyapunov_dot_formula_t6 = sigma_3 * dv_pv_de_v3_1;
-        let lyapunov_dot_formula_t7 = lyapunov_dot_formula_t5 + lyapunov_dot_formula_t6;
-        let lyapunov_dot_formula_t8 = lyapunov_dot_formula_t3 + lyapunov_dot_formula_t7;
-        let lyapunov_dot_formula_t9 = params.k * u_sigma;
-        let lyapunov_dot_formula_t10 = u_sigma * lyapunov_dot_formula_t9;
-        let lyapunov_dot_formula_t11 = sigma * dv_pv_de_v3_2;
-        let lyapunov_dot_formula_t12 = lyapunov_dot_formula_t10 + lyapunov_dot_formula_t11;
-        let lyapunov_dot_formula_t13 = lyapunov_dot_formula_t8 + lyapunov_dot_formula_t12;
-        let lyapunov_dot_formula_t14 = params.k_r * params.w;
-        let lyapunov_dot_formula_t15 = omega_t2 * omega_t2;
-        let lyapunov_dot_formula_t16 = omega_t17 * omega_t17;
-        let lyapunov_dot_formula_t17 = lyapunov_dot_formula_t15 + lyapunov_dot_formula_t16;
-        let lyapunov_dot_formula_t18 = omega_t32 * omega_t32;
-        let lyapunov_dot_formula_t19 = lyapunov_dot_formula_t17 + lyapunov_dot_formula_t18;
-        let lyapunov_dot_formula_t20 = lyapunov_dot_formula_t14 * lyapunov_dot_formula_t19;
-        let lyapunov_dot_formula_t21 = lyapunov_dot_formula_t13 + lyapunov_dot_formula_t20;
+        let omega_2 = params.yaw_rate + omega_t52;
         let lyapunov_dot_formula = -lyapunov_dot_formula_t21;
         Outputs {
             force: [force_0, force_1, force_2],

@@ -267,7 +267,7 @@ pub fn order(
                 }
             }
             if sorted.len() == ids.len() {
-                Ok(depth_first(&sorted, &after))
+                Ok(register_order(&sorted, &after))
             } else {
                 let placed: BTreeSet<Id> = sorted.into_iter().collect();
                 Err(ids.into_iter().filter(|i| !placed.contains(i)).collect())
@@ -283,38 +283,71 @@ pub fn order(
         })
 }
 
-/// `items` (in an order that respects `after`) reordered depth first: each item right after
-/// what it uses that is not yet written, starting from the items nothing uses. So a value is
-/// computed just before its first use, and what is live at once stays few: on the quadrotor's
-/// torque command, where the code far exceeds the registers, this is what keeps the spills and
-/// the stack frame small.
-fn depth_first(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
-    let mut before: HashMap<Id, Vec<Id>> = HashMap::default();
-    for &id in items {
-        for next in after.get(&id).into_iter().flatten() {
-            before.entry(*next).or_default().push(id);
+/// `items` (in an order that respects `after`) reordered to keep few values live at once, by
+/// bottom-up list scheduling: from the end of the scope, the next item placed (before those
+/// already placed) is one whose users are all placed and that makes the fewest of its operands
+/// newly live; among those the one of the smallest register need (Sethi–Ullman's label, so
+/// that the operand needing most registers is computed first), then the one that became ready
+/// last (so a value lands just before its uses). LLVM's scheduler largely keeps the source
+/// order of these long blocks: on the quadrotor's commands, whose values far exceed the
+/// registers, this order gives fewer spills than a depth-first one (the rates command of
+/// `bounded_smooth` 41,582 → 39,092 B of x86-64 code, its torque command 98,295 → 90,715 B).
+fn register_order(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
+    let n = items.len();
+    let index: HashMap<Id, usize> = items.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut users: Vec<usize> = vec![0; n];
+    for (i, id) in items.iter().enumerate() {
+        let mut succ: Vec<usize> = after
+            .get(id)
+            .into_iter()
+            .flatten()
+            .map(|x| index[x])
+            .collect();
+        succ.sort_unstable();
+        succ.dedup();
+        users[i] = succ.len();
+        for j in succ {
+            preds[j].push(i);
         }
     }
-    let mut done: HashSet<Id> = HashSet::default();
-    let mut out = Vec::with_capacity(items.len());
-    for &sink in items.iter().filter(|id| !after.contains_key(id)) {
-        // (item, how many of its predecessors have been visited)
-        let mut stack = vec![(sink, 0usize)];
-        while let Some((id, k)) = stack.pop() {
-            if k == 0 && done.contains(&id) {
-                continue;
+    // Sethi–Ullman's label of each item (operands come first in `items`).
+    let mut need = vec![0usize; n];
+    for i in 0..n {
+        let mut ns: Vec<usize> = preds[i].iter().map(|&p| need[p]).collect();
+        ns.sort_unstable_by(|a, b| b.cmp(a));
+        need[i] = ns
+            .iter()
+            .enumerate()
+            .map(|(k, x)| x + k)
+            .fold(1, usize::max);
+    }
+    // Outputs are live to the end.
+    let mut live: Vec<bool> = users.iter().map(|&u| u == 0).collect();
+    let mut ready: Vec<usize> = (0..n).filter(|&i| users[i] == 0).collect();
+    let mut out = Vec::with_capacity(n);
+    while !ready.is_empty() {
+        let score = |i: usize| (preds[i].iter().filter(|&&p| !live[p]).count(), need[i]);
+        let mut best = ready.len() - 1;
+        let mut best_score = score(ready[best]);
+        for (k, &i) in ready.iter().enumerate().rev().skip(1) {
+            let sc = score(i);
+            if sc < best_score {
+                best_score = sc;
+                best = k;
             }
-            let preds = before.get(&id).map_or(&[][..], |v| &v[..]);
-            if let Some(&p) = preds.get(k) {
-                stack.push((id, k + 1));
-                if !done.contains(&p) {
-                    stack.push((p, 0));
-                }
-            } else if done.insert(id) {
-                out.push(id);
+        }
+        let i = ready.remove(best);
+        out.push(items[i]);
+        for &p in &preds[i] {
+            live[p] = true;
+            users[p] -= 1;
+            if users[p] == 0 {
+                ready.push(p);
             }
         }
     }
-    debug_assert_eq!(out.len(), items.len());
+    out.reverse();
+    debug_assert_eq!(out.len(), n);
     out
 }
