@@ -296,7 +296,7 @@ fn register_order(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
     let n = items.len();
     let index: HashMap<Id, usize> = items.iter().enumerate().map(|(i, &id)| (id, i)).collect();
     let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
-    let mut users: Vec<usize> = vec![0; n];
+    let mut succs: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (i, id) in items.iter().enumerate() {
         let mut succ: Vec<usize> = after
             .get(id)
@@ -306,11 +306,12 @@ fn register_order(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
             .collect();
         succ.sort_unstable();
         succ.dedup();
-        users[i] = succ.len();
-        for j in succ {
+        for &j in &succ {
             preds[j].push(i);
         }
+        succs[i] = succ;
     }
+    let mut users: Vec<usize> = succs.iter().map(Vec::len).collect();
     // Sethi–Ullman's label of each item (operands come first in `items`).
     let mut need = vec![0usize; n];
     for i in 0..n {
@@ -324,26 +325,51 @@ fn register_order(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
     }
     // Outputs are live to the end.
     let mut live: Vec<bool> = users.iter().map(|&u| u == 0).collect();
-    let mut ready: Vec<usize> = (0..n).filter(|&i| users[i] == 0).collect();
-    let mut out = Vec::with_capacity(n);
-    while !ready.is_empty() {
-        let score = |i: usize| (preds[i].iter().filter(|&&p| !live[p]).count(), need[i]);
-        let mut best = ready.len() - 1;
-        let mut best_score = score(ready[best]);
-        for (k, &i) in ready.iter().enumerate().rev().skip(1) {
-            let sc = score(i);
-            if sc < best_score {
-                best_score = sc;
-                best = k;
-            }
+    // The ready items by key (operands not yet live, need, latest readied first): the
+    // smallest is placed next. A ready item's key is kept current as its operands become
+    // live (a scan of every ready item per placement made regeneration quadratic in a
+    // scope's size).
+    type Key = (usize, usize, Reverse<usize>, usize);
+    let mut key: Vec<Option<Key>> = vec![None; n];
+    let mut ready: BTreeSet<Key> = BTreeSet::new();
+    let mut readied = 0usize;
+    let mut make_ready =
+        |i: usize, live: &[bool], key: &mut [Option<Key>], ready: &mut BTreeSet<Key>| {
+            let k = (
+                preds[i].iter().filter(|&&p| !live[p]).count(),
+                need[i],
+                Reverse(readied),
+                i,
+            );
+            readied += 1;
+            key[i] = Some(k);
+            ready.insert(k);
+        };
+    for i in 0..n {
+        if users[i] == 0 {
+            make_ready(i, &live, &mut key, &mut ready);
         }
-        let i = ready.remove(best);
+    }
+    let mut out = Vec::with_capacity(n);
+    while let Some((_, _, _, i)) = ready.pop_first() {
+        key[i] = None;
         out.push(items[i]);
         for &p in &preds[i] {
-            live[p] = true;
+            if !live[p] {
+                live[p] = true;
+                // p's other ready users no longer make it newly live.
+                for &u in &succs[p] {
+                    if let Some(k) = key[u] {
+                        ready.remove(&k);
+                        let k = (k.0 - 1, k.1, k.2, k.3);
+                        key[u] = Some(k);
+                        ready.insert(k);
+                    }
+                }
+            }
             users[p] -= 1;
             if users[p] == 0 {
-                ready.push(p);
+                make_ready(p, &live, &mut key, &mut ready);
             }
         }
     }
