@@ -1,5 +1,6 @@
 //! External forces on the plants' bodies: wind on the load and on the vehicle (N, world frame),
-//! each a constant part and a gust, as functions of time.
+//! each a constant part and a gust, as functions of time; and the air's drag ([`Drag`]), a
+//! function of each body's velocity relative to a constant wind velocity.
 //!
 //! Every plant with a vehicle body ([`crate::RopePlant`], [`crate::Quadrotor`],
 //! [`crate::RotorQuad`]) takes a [`Wind`] (`with_wind`) and feels [`Wind::at`] at the time of
@@ -11,6 +12,12 @@
 //! ([`GUST_PERIODS_S`]) whose directions and phases come from a seed, weighted so that its norm
 //! never exceeds the amplitude. It is analytic in t (every derivative bounded), and the same seed
 //! gives the same gust on every platform.
+//!
+//! The drag ([`Drag`], `with_drag` on the same plants) is the quadratic drag of each body in an
+//! air that moves at w: F = −c ‖v − w‖ (v − w) with c = ½ ρ C_d A (kg/m). It depends on the
+//! state, so the plants evaluate it from the velocities of the state they are given, inside
+//! every evaluation of the right-hand side (and of the rope's tension and event function), on
+//! top of the forces of [`Wind`] or of the ones a caller passes in their place.
 
 use crate::sweep::random::Rng;
 use core::f64::consts::TAU;
@@ -231,5 +238,78 @@ impl Wind {
                 .or((!(a.is_finite() && a >= 0.0)).then_some(a))
                 .or((!(p.duration.is_finite() && p.duration >= 0.0)).then_some(p.duration))
         })
+    }
+}
+
+/// Quadratic drag in a moving air: on a body of velocity v, F = −c ‖v − w‖ (v − w) (N), with
+/// the air's velocity w (m/s, world frame, constant) and the body's drag c = ½ ρ C_d A (kg/m).
+/// [`Drag::NONE`] (the default) is no drag: the plants then add nothing, bit for bit.
+///
+/// At sea level ρ = 1.225 kg/m³; a 0.15 kg load ~20 cm across (C_d ≈ 0.5, A ≈ 0.033 m²) has
+/// c ≈ 0.01 kg/m, a 0.75 kg quadrotor's frame and arms (C_d ≈ 1, A ≈ 0.03 m²) c ≈ 0.02 kg/m:
+/// in a 2 m/s wind, at rest, 0.04 N on the load and 0.08 N on the vehicle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Drag {
+    /// w (m/s, world frame).
+    pub air: Vector3<f64>,
+    /// c of the load (kg/m, ≥ 0).
+    pub load: f64,
+    /// c of the vehicle (kg/m, ≥ 0).
+    pub vehicle: f64,
+}
+
+impl Drag {
+    pub const NONE: Drag = Drag {
+        air: Vector3::new(0.0, 0.0, 0.0),
+        load: 0.0,
+        vehicle: 0.0,
+    };
+
+    /// −c ‖v − w‖ (v − w) (N): the drag on a body of velocity v and drag c in the air w.
+    pub fn force(c: f64, v: &Vector3<f64>, air: &Vector3<f64>) -> Vector3<f64> {
+        let rel = v - air;
+        rel * (-c * rel.norm())
+    }
+
+    /// Whether neither body has drag (the air's velocity is then irrelevant).
+    pub fn is_none(&self) -> bool {
+        self.load == 0.0 && self.vehicle == 0.0
+    }
+
+    /// The drag on the load (velocity v_l) and on the vehicle (v).
+    pub fn forces(&self, v_load: &Vector3<f64>, v_vehicle: &Vector3<f64>) -> ExternalForces {
+        ExternalForces {
+            load: Drag::force(self.load, v_load, &self.air),
+            vehicle: Drag::force(self.vehicle, v_vehicle, &self.air),
+        }
+    }
+
+    /// `ext` with the drag at these velocities added (`ext` itself, unchanged, without drag).
+    pub fn added_to(
+        &self,
+        ext: &ExternalForces,
+        v_load: &Vector3<f64>,
+        v_vehicle: &Vector3<f64>,
+    ) -> ExternalForces {
+        if self.is_none() {
+            *ext
+        } else {
+            ext.plus(&self.forces(v_load, v_vehicle))
+        }
+    }
+
+    /// The drag if the plants accept it (w finite, c finite and ≥ 0).
+    pub fn checked(self) -> Result<Drag, ParamError> {
+        let bad_c = [self.load, self.vehicle]
+            .into_iter()
+            .find(|c| !(c.is_finite() && *c >= 0.0));
+        match self.air.iter().copied().find(|x| !x.is_finite()).or(bad_c) {
+            None => Ok(self),
+            Some(value) => Err(ParamError::Invalid {
+                name: "drag",
+                value,
+                requirement: "the air's velocity must be finite, the drags finite and ≥ 0",
+            }),
+        }
     }
 }

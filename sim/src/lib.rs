@@ -95,7 +95,7 @@ pub mod trajectory;
 pub mod waypoints;
 
 // `disturbance::Gust` stays in its module: `sweep::Gust` is the sweep's gust profile.
-pub use disturbance::{BodyWind, ExternalForces, Wind};
+pub use disturbance::{BodyWind, Drag, ExternalForces, Wind};
 pub use driver::{
     load_quadrotor_state, simulate, simulate_observed, simulate_partial, simulate_partial_observed,
     ControlMode, InterfaceCommand, Law, LoadPlant, Method, Perturbed, PerturbedCommand,

@@ -15,7 +15,7 @@
 //! loop's model of it ([`Quadrotor::with_vehicle_inertia`]), and wind can act on the load and on
 //! the vehicle ([`Quadrotor::with_wind`], the `*_with_forces` methods).
 
-use super::disturbance::{ExternalForces, Wind};
+use super::disturbance::{Drag, ExternalForces, Wind};
 use super::ode::OdeState;
 use super::plant::{Drift, Event, Plant};
 use super::rope::{Bodies, RopeModel};
@@ -324,6 +324,8 @@ pub struct Quadrotor {
     inertia_inv: Matrix3<f64>,
     /// The wind on the load and the vehicle (calm unless set).
     wind: Wind,
+    /// The air's drag on both bodies (none unless set).
+    drag: Drag,
 }
 
 impl Quadrotor {
@@ -336,7 +338,19 @@ impl Quadrotor {
             inertia: attitude.inertia,
             inertia_inv: inverse(&attitude.inertia),
             wind: Wind::default(),
+            drag: Drag::NONE,
         })
+    }
+
+    /// The same quadrotor with the air's drag `drag` on both bodies, from each one's velocity.
+    pub fn with_drag(mut self, drag: Drag) -> Result<Self, ParamError> {
+        self.drag = drag.checked()?;
+        Ok(self)
+    }
+
+    /// The plant's drag.
+    pub fn drag(&self) -> Drag {
+        self.drag
     }
 
     /// The same quadrotor in the wind `wind` (forces on the load and the vehicle, N).
@@ -366,7 +380,8 @@ impl Quadrotor {
     }
 
     /// ẋ under the commanded force u and the external forces `ext` (N; they replace the
-    /// plant's wind: [`Plant::derivative`] is this with the wind at t).
+    /// plant's wind: [`Plant::derivative`] is this with the wind at t; the drag, from x's
+    /// velocities, is added to them).
     pub fn derivative_with_forces(
         &self,
         x: &QuadrotorState,
@@ -374,9 +389,9 @@ impl Quadrotor {
         ext: &ExternalForces,
     ) -> QuadrotorTangent {
         let force = self.thrust_force(x, u);
-        let (a, a_l) = self
-            .rope
-            .accelerations_under(&x.bodies(), &force, ext, x.taut);
+        let bodies = x.bodies();
+        let ext = self.drag.added_to(ext, &bodies.v_l, &bodies.v);
+        let (a, a_l) = self.rope.accelerations_under(&bodies, &force, &ext, x.taut);
         let n = u.norm();
         let b3_star = if n > 0.0 {
             u / n
@@ -389,14 +404,16 @@ impl Quadrotor {
         x.tangent(&a, &a_l, &dw)
     }
 
-    /// The rope's equivalent vehicle force at x under u and `ext`.
+    /// The rope's equivalent vehicle force at x under u and `ext` (and the drag at x).
     fn equivalent(
         &self,
         x: &QuadrotorState,
         u: &Vector3<f64>,
         ext: &ExternalForces,
     ) -> Vector3<f64> {
-        self.rope.equivalent_force(&self.thrust_force(x, u), ext)
+        let bodies = x.bodies();
+        let ext = self.drag.added_to(ext, &bodies.v_l, &bodies.v);
+        self.rope.equivalent_force(&self.thrust_force(x, u), &ext)
     }
 
     /// [`Plant::event_value`] under the external forces `ext`.

@@ -16,7 +16,7 @@
 //! the plant's own [`Wind`] ([`RopePlant::with_wind`]), a function of time, and the
 //! `*_with_forces` methods ([`RopeModel::equivalent_force`]).
 
-use super::disturbance::{ExternalForces, Wind};
+use super::disturbance::{Drag, ExternalForces, Wind};
 use super::ode::OdeState;
 use super::plant::{Drift, Event, EventKind, Plant};
 use nalgebra::{SVector, Vector3};
@@ -312,11 +312,13 @@ impl OdeState for RopeState {
 
 /// Load on a rope below a fully actuated vehicle: the input is the force U on the vehicle
 /// (`Command::vehicle_force`), m p̈ = U + f_v − m g e₃ − f_t, m_l p̈_l = f_t + f_e − m_l g e₃,
-/// with the wind f_v(t), f_e(t) of [`RopePlant::with_wind`] (calm by default).
+/// with the wind f_v(t), f_e(t) of [`RopePlant::with_wind`] (calm by default) and the drag of
+/// [`RopePlant::with_drag`] (none by default) added to them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RopePlant {
     pub model: RopeModel,
     wind: Wind,
+    drag: Drag,
 }
 
 impl RopePlant {
@@ -325,7 +327,24 @@ impl RopePlant {
         Ok(RopePlant {
             model,
             wind: Wind::default(),
+            drag: Drag::NONE,
         })
+    }
+
+    /// The same plant with the air's drag `drag` on both bodies, from each one's velocity.
+    pub fn with_drag(mut self, drag: Drag) -> Result<Self, ParamError> {
+        self.drag = drag.checked()?;
+        Ok(self)
+    }
+
+    /// The plant's drag.
+    pub fn drag(&self) -> Drag {
+        self.drag
+    }
+
+    /// `ext` with the drag at the bodies' velocities.
+    fn with_drag_at(&self, b: &Bodies, ext: &ExternalForces) -> ExternalForces {
+        self.drag.added_to(ext, &b.v_l, &b.v)
     }
 
     /// The same plant in the wind `wind` (forces on the load and the vehicle, N).
@@ -340,7 +359,8 @@ impl RopePlant {
     }
 
     /// ẋ under the vehicle force u and the external forces `ext` (N; they replace the plant's
-    /// wind: [`Plant::derivative`] is this with the wind at t).
+    /// wind: [`Plant::derivative`] is this with the wind at t; the drag, from x's velocities,
+    /// is added to them).
     pub fn derivative_with_forces(
         &self,
         x: &RopeState,
@@ -348,7 +368,8 @@ impl RopePlant {
         ext: &ExternalForces,
     ) -> RopeTangent {
         let b = &x.bodies;
-        let (a, a_l) = self.model.accelerations_under(b, u, ext, x.taut);
+        let ext = self.with_drag_at(b, ext);
+        let (a, a_l) = self.model.accelerations_under(b, u, &ext, x.taut);
         tangent(b, &a, &a_l)
     }
 
@@ -359,7 +380,9 @@ impl RopePlant {
         u: &Vector3<f64>,
         ext: &ExternalForces,
     ) -> Option<f64> {
-        let f = self.model.equivalent_force(u, ext);
+        let f = self
+            .model
+            .equivalent_force(u, &self.with_drag_at(&x.bodies, ext));
         Some(self.model.event_value(&x.bodies, &f, x.taut))
     }
 
@@ -372,7 +395,9 @@ impl RopePlant {
         ext: &ExternalForces,
         log: &mut Vec<Event>,
     ) {
-        let f = self.model.equivalent_force(u, ext);
+        let f = self
+            .model
+            .equivalent_force(u, &self.with_drag_at(&x.bodies, ext));
         self.model
             .apply_event(t, &mut x.bodies, &mut x.taut, &f, log);
     }
@@ -385,8 +410,9 @@ impl RopePlant {
         ext: &ExternalForces,
     ) -> Option<f64> {
         Some(if x.taut {
+            let ext = self.with_drag_at(&x.bodies, ext);
             self.model
-                .tension(&x.bodies, &self.model.equivalent_force(u, ext))
+                .tension(&x.bodies, &self.model.equivalent_force(u, &ext))
         } else {
             0.0
         })

@@ -21,7 +21,7 @@
 //!
 //! Wind on the load and on the vehicle: [`RotorQuad::with_wind`] ([`crate::disturbance`]).
 
-use super::disturbance::{ExternalForces, Wind};
+use super::disturbance::{Drag, ExternalForces, Wind};
 use super::ode::OdeState;
 use super::plant::{Drift, Event, Plant};
 use super::quadrotor::{
@@ -336,6 +336,8 @@ pub struct RotorQuad {
     inertia_inv: Matrix3<f64>,
     /// The wind on the load and the vehicle (calm unless set).
     wind: Wind,
+    /// The air's drag on both bodies (none unless set).
+    drag: Drag,
 }
 
 impl RotorQuad {
@@ -355,7 +357,19 @@ impl RotorQuad {
             inertia,
             inertia_inv: inverse(&inertia),
             wind: Wind::default(),
+            drag: Drag::NONE,
         })
+    }
+
+    /// The same plant with the air's drag `drag` on both bodies, from each one's velocity.
+    pub fn with_drag(mut self, drag: Drag) -> Result<Self, ParamError> {
+        self.drag = drag.checked()?;
+        Ok(self)
+    }
+
+    /// The plant's drag.
+    pub fn drag(&self) -> Drag {
+        self.drag
     }
 
     /// The same plant in the wind `wind` (forces on the load and the vehicle, N).
@@ -369,14 +383,17 @@ impl RotorQuad {
         self.wind
     }
 
-    /// The rope's equivalent vehicle force at x under u and the external forces `ext`.
+    /// The rope's equivalent vehicle force at x under u and the external forces `ext` (and the
+    /// drag at x).
     fn equivalent(
         &self,
         x: &RotorQuadState,
         u: &RotorQuadInput,
         ext: &ExternalForces,
     ) -> Vector3<f64> {
-        self.rope.equivalent_force(&self.thrust_force(x, u), ext)
+        let bodies = x.body.bodies();
+        let ext = self.drag.added_to(ext, &bodies.v_l, &bodies.v);
+        self.rope.equivalent_force(&self.thrust_force(x, u), &ext)
     }
 
     /// The same plant with another cascade for the `Force` input (its inertia may differ from
@@ -447,7 +464,8 @@ impl RotorQuad {
 
 impl RotorQuad {
     /// ẋ under the input u and the external forces `ext` (N; they replace the plant's wind:
-    /// [`Plant::derivative`] is this with the wind at t).
+    /// [`Plant::derivative`] is this with the wind at t; the drag, from x's velocities, is
+    /// added to them).
     pub fn derivative_with_forces(
         &self,
         x: &RotorQuadState,
@@ -464,9 +482,11 @@ impl RotorQuad {
         let (thrust, torque) = self.rotors.wrench(&forces);
         let body = &x.body;
         let force = body.rot.column(2).into_owned() * thrust;
+        let bodies = body.bodies();
+        let ext = self.drag.added_to(ext, &bodies.v_l, &bodies.v);
         let (a, a_l) = self
             .rope
-            .accelerations_under(&body.bodies(), &force, ext, body.taut);
+            .accelerations_under(&bodies, &force, &ext, body.taut);
         let dw = rigid_body(&self.inertia, &self.inertia_inv, &body.omega, &torque);
         let rotor_rates = if lag > 0.0 {
             core::array::from_fn(|i| (allocation.forces[i] - x.rotors[i]) / lag)

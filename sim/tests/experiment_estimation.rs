@@ -321,3 +321,172 @@ fn a_saturated_start_keeps_the_filter_consistent() {
         );
     }
 }
+
+/// Where the air's drag acts (docs/estimation.md, "Drag: wind as an air velocity").
+#[derive(Clone, Copy, Debug)]
+enum DragOn {
+    Both,
+    Load,
+    Vehicle,
+}
+
+/// What the loop reads the rope with: the filter's force states, the controller's observers,
+/// a load-side sensor.
+#[derive(Clone, Copy, Debug)]
+struct Filter {
+    states: slung_sim::experiment::config::ForceStatesKind,
+    observers: bool,
+    hook: bool,
+    load_fix: bool,
+}
+
+/// The drag of the acceptance vehicle (½ρC_dA, kg/m: ρ 1.225 kg/m³; the load C_d 0.5, A
+/// 0.033 m²; the vehicle C_d 1.0, A 0.033 m²).
+const DRAG_LOAD: f64 = 0.01;
+const DRAG_VEHICLE: f64 = 0.02;
+
+/// One run in a 2 m/s wind along x: (rope angle RMS over the last 10 s (deg), the NEES over
+/// the last 10 s, the true load's RMSE against the reference over the last 10 s (m)).
+fn drag_run(
+    scenario: slung_sim::experiment::config::ScenarioKind,
+    on: DragOn,
+    sensors: SensorsKind,
+    f: Filter,
+    duration: f64,
+) -> (f64, f64, f64) {
+    use slung_sim::experiment::config::{HookCfg, LoadFixCfg};
+    let mut e = config(sensors);
+    e.scenario = scenario;
+    e.duration = Some(duration);
+    e.controller.adaptive = f.observers;
+    e.disturbance.wind_speed = [2.0, 0.0, 0.0];
+    let (load, vehicle) = match on {
+        DragOn::Both => (DRAG_LOAD, DRAG_VEHICLE),
+        DragOn::Load => (DRAG_LOAD, 0.0),
+        DragOn::Vehicle => (0.0, DRAG_VEHICLE),
+    };
+    e.disturbance.drag_load = load;
+    e.disturbance.drag_vehicle = vehicle;
+    e.estimator.force_states = f.states;
+    e.estimator.hook = f.hook.then_some(HookCfg {
+        noise_deg: 0.5,
+        rate: 100.0,
+    });
+    e.estimator.load_fix = f.load_fix.then_some(LoadFixCfg {
+        noise: 1e-3,
+        rate: 100.0,
+    });
+    let (s, rows) = summary(e);
+    let from = duration - 10.0;
+    let r = &rows.runs[0];
+    let col = |n: &str| &r.columns[r.channels.iter().position(|c| c.name == n).unwrap()];
+    let (t, angle) = (col("t"), col("rope_angle_error_deg"));
+    let tail: Vec<f64> = (0..t.len())
+        .filter(|&i| t[i] >= from)
+        .map(|i| angle[i])
+        .collect();
+    let rms = (tail.iter().map(|a| a * a).sum::<f64>() / tail.len() as f64).sqrt();
+    (rms, figure(&s, "nees_mean"), tracking_rms(&rows, from))
+}
+
+/// Drag on both bodies in a 2 m/s wind (0.04 N on the load, 0.08 N on the vehicle at hover,
+/// T = 1.47 N): the filter that estimates the load's force (the default) takes the vehicle's
+/// drag for the rope's pull and is off by about F_vehicle/T (3.1°), one that estimates the
+/// vehicle's force by about F_load/T (1.6°); a hook encoder (σ 0.5°, 100 Hz) with both force
+/// states brings the rope under 0.3° and the filter back to consistency. Mocap, setpoint, the
+/// controller's observers on, 16 s, figures over the last 10 s.
+#[test]
+fn drag_on_both_bodies_biases_the_rope_by_f_over_t_and_a_hook_encoder_removes_it() {
+    use slung_sim::experiment::config::{ForceStatesKind, ScenarioKind};
+    let run = |states, hook| {
+        let f = Filter {
+            states,
+            observers: true,
+            hook,
+            load_fix: false,
+        };
+        drag_run(
+            ScenarioKind::Setpoint,
+            DragOn::Both,
+            SensorsKind::Mocap,
+            f,
+            16.0,
+        )
+    };
+    let t = 0.15 * 9.81;
+    let (f_load, f_vehicle) = (DRAG_LOAD * 4.0 / t, DRAG_VEHICLE * 4.0 / t);
+    let load_state = run(ForceStatesKind::Load, false);
+    let vehicle_state = run(ForceStatesKind::Vehicle, false);
+    let hook = run(ForceStatesKind::Both, true);
+    println!("load state {load_state:?}, vehicle state {vehicle_state:?}, hook {hook:?}");
+    let deg = f64::to_degrees;
+    let near = |got: f64, want: f64| got > 0.6 * want && got < 1.4 * want;
+    assert!(
+        near(load_state.0, deg(f_vehicle)),
+        "load state: {load_state:?}, F_v/T {}°",
+        deg(f_vehicle)
+    );
+    assert!(
+        near(vehicle_state.0, deg(f_load)),
+        "vehicle state: {vehicle_state:?}, F_l/T {}°",
+        deg(f_load)
+    );
+    assert!(hook.0 < 0.3, "hook encoder: {hook:?}");
+    assert!(hook.1 < 30.0, "hook encoder NEES: {hook:?}");
+    assert!(
+        hook.2 < 0.5 * vehicle_state.2.min(load_state.2),
+        "hook encoder load: {hook:?}"
+    );
+}
+
+/// The study of docs/estimation.md's drag section: setpoint and circle, drag on both bodies,
+/// the load alone, the vehicle alone, mocap and RTK, through every filter (30 s each):
+/// `cargo test -p slung-sim --test sim -- --ignored experiment_estimation::drag_study --nocapture`.
+#[test]
+#[ignore = "72 closed-loop runs of 30 s; prints the table of docs/estimation.md"]
+fn drag_study() {
+    use slung_sim::experiment::config::{ForceStatesKind, ScenarioKind};
+    let filter = |states, observers, hook, load_fix| Filter {
+        states,
+        observers,
+        hook,
+        load_fix,
+    };
+    let filters = [
+        (
+            "d, no observers",
+            filter(ForceStatesKind::Load, false, false, false),
+        ),
+        (
+            "d (default)",
+            filter(ForceStatesKind::Load, true, false, false),
+        ),
+        ("a_v", filter(ForceStatesKind::Vehicle, true, false, false)),
+        ("d + a_v", filter(ForceStatesKind::Both, true, false, false)),
+        (
+            "d + a_v, hook",
+            filter(ForceStatesKind::Both, true, true, false),
+        ),
+        (
+            "d + a_v, load fix",
+            filter(ForceStatesKind::Both, true, false, true),
+        ),
+    ];
+    for scenario in [ScenarioKind::Setpoint, ScenarioKind::Circle] {
+        println!("\n{scenario:?}: rope angle RMS / NEES / true load RMSE, mocap · RTK");
+        println!("| filter | drag on | mocap | RTK |\n|---|---|---|---|");
+        for on in [DragOn::Both, DragOn::Load, DragOn::Vehicle] {
+            for (name, f) in filters {
+                let cell = |sensors| {
+                    let (a, n, l) = drag_run(scenario, on, sensors, f, 30.0);
+                    format!("{a:.2}° / {n:.1} / {:.1} mm", l * 1e3)
+                };
+                println!(
+                    "| {name} | {on:?} | {} | {} |",
+                    cell(SensorsKind::Mocap),
+                    cell(SensorsKind::Rtk)
+                );
+            }
+        }
+    }
+}

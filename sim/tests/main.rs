@@ -12,6 +12,7 @@ mod load_quadrotor_acceptance;
 mod rotorcraft;
 mod sim_adaptive;
 mod sim_closed_loop;
+mod sim_drag;
 mod sim_ode;
 mod sim_plants;
 mod sim_sweep;

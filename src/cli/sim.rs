@@ -118,6 +118,17 @@ pub struct SimArgs {
     /// Gust amplitude on the vehicle (N) [default: 0].
     #[arg(long, value_name = "A", value_parser = parse_amplitude, allow_hyphen_values = true)]
     pub gust_vehicle: Option<f64>,
+    /// The air's velocity (m/s, world frame) that the bodies' drag is taken against [default:
+    /// 0,0,0; `[disturbance] wind_speed`; the drag needs `--drag-load` or `--drag-vehicle`].
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector3, allow_hyphen_values = true)]
+    pub wind_speed: Option<[f64; 3]>,
+    /// The load's drag ½ ρ C_d A (kg/m): F = −c ‖v − w‖ (v − w) [default: 0; e.g. 0.01 for the
+    /// acceptance vehicle's 0.15 kg load].
+    #[arg(long, value_name = "C", value_parser = parse_drag, allow_hyphen_values = true)]
+    pub drag_load: Option<f64>,
+    /// The vehicle's drag ½ ρ C_d A (kg/m) [default: 0; e.g. 0.02 for a 0.75 kg quadrotor].
+    #[arg(long, value_name = "C", value_parser = parse_drag, allow_hyphen_values = true)]
+    pub drag_vehicle: Option<f64>,
     /// The plant's load and vehicle masses as multiples of the controller's model m_l and m
     /// [default: 1,1].
     #[arg(long, value_name = "M_L,M", value_parser = parse_mass_scale, allow_hyphen_values = true)]
@@ -221,6 +232,15 @@ impl SimArgs {
         if let Some(v) = self.plant_mass_scale {
             d.plant_mass_scale = v;
         }
+        if let Some(v) = self.wind_speed {
+            d.wind_speed = v;
+        }
+        if let Some(v) = self.drag_load {
+            d.drag_load = v;
+        }
+        if let Some(v) = self.drag_vehicle {
+            d.drag_vehicle = v;
+        }
         c
     }
 }
@@ -253,6 +273,13 @@ fn parse_amplitude(s: &str) -> Result<f64, String> {
     match parse_numbers::<1>(s)? {
         [a] if a >= 0.0 => Ok(a),
         [a] => Err(format!("{a}: an amplitude must be ≥ 0")),
+    }
+}
+
+fn parse_drag(s: &str) -> Result<f64, String> {
+    match parse_numbers::<1>(s)? {
+        [c] if c >= 0.0 => Ok(c),
+        [c] => Err(format!("{c}: a drag ½ρC_dA must be ≥ 0 (kg/m)")),
     }
 }
 

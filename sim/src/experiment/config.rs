@@ -48,6 +48,9 @@
 //! gust_load = 0.0                 # gust amplitude on the load (N; crate::disturbance::Gust)
 //! gust_vehicle = 0.0              # gust amplitude on the vehicle (N)
 //! plant_mass_scale = [1.0, 1.0]   # the plant's m_l and m = [physical] × these factors
+//! wind_speed = [0.0, 0.0, 0.0]    # the air's velocity (m/s, world frame) for the drag
+//! drag_load = 0.0                 # ½ ρ C_d A of the load (kg/m): F = −c ‖v − w‖ (v − w)
+//! drag_vehicle = 0.0              # ½ ρ C_d A of the vehicle (kg/m)
 //! ```
 //!
 //! and `[trajectory]` (also spelled `[reference]`; the waypoints scenario's `waypoints`,
@@ -919,6 +922,24 @@ pub struct DisturbanceCfg {
     /// A push on the vehicle: [start (s), duration (s), force x, y, z (N, world frame)]; a
     /// downward one slackens the rope. Zero duration: none.
     pub push_vehicle: [f64; 5],
+    /// The air's velocity w (m/s, world frame, constant) the drag is taken against.
+    #[serde(skip_serializing_if = "is_zero3")]
+    pub wind_speed: [f64; 3],
+    /// The load's drag c = ½ ρ C_d A (kg/m, ≥ 0): F = −c ‖v_l − w‖ (v_l − w), from the load's
+    /// velocity at every evaluation of the plant (`crate::disturbance::Drag`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub drag_load: f64,
+    /// The vehicle's drag c (kg/m, ≥ 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub drag_vehicle: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn is_zero3(x: &[f64; 3]) -> bool {
+    x.iter().all(|v| *v == 0.0)
 }
 
 impl Default for DisturbanceCfg {
@@ -930,6 +951,9 @@ impl Default for DisturbanceCfg {
             gust_vehicle: 0.0,
             plant_mass_scale: [1.0, 1.0],
             push_vehicle: [0.0; 5],
+            wind_speed: [0.0; 3],
+            drag_load: 0.0,
+            drag_vehicle: 0.0,
         }
     }
 }
@@ -938,6 +962,20 @@ impl DisturbanceCfg {
     /// Whether the plant differs from the model at all.
     pub fn is_active(&self) -> bool {
         *self != DisturbanceCfg::default()
+    }
+
+    /// Whether the drag keys are set (`wind_speed`, `drag_load`, `drag_vehicle`).
+    pub fn has_drag(&self) -> bool {
+        !(is_zero3(&self.wind_speed) && is_zero(&self.drag_load) && is_zero(&self.drag_vehicle))
+    }
+
+    /// The plants' drag.
+    pub fn drag(&self) -> crate::Drag {
+        crate::Drag {
+            air: self.wind_speed.into(),
+            load: self.drag_load,
+            vehicle: self.drag_vehicle,
+        }
     }
 
     /// The plants' wind.
@@ -997,6 +1035,11 @@ fn known_keys() -> serde_json::Map<String, serde_json::Value> {
         "team".into(),
         serde_json::to_value(TeamCfg::default()).unwrap_or_default(),
     );
+    if let Some(serde_json::Value::Object(d)) = keys.get_mut("disturbance") {
+        d.insert("wind_speed".into(), serde_json::json!([0.0, 0.0, 0.0]));
+        d.insert("drag_load".into(), serde_json::json!(0.0));
+        d.insert("drag_vehicle".into(), serde_json::json!(0.0));
+    }
     if let Some(serde_json::Value::Object(e)) = keys.get_mut("estimator") {
         let sensor = |noise: &str| serde_json::json!({ noise: 0.0, "rate": 0.0 });
         e.insert("hook".into(), sensor("noise_deg"));

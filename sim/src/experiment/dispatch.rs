@@ -37,7 +37,7 @@ pub(crate) fn param(e: slung_runtime::ParamError) -> ExperimentError {
         "arm" | "yaw_moment" | "max_force" | "lag" | "rate_time_constant" => {
             Some(format!("rotors.{}", e.name()))
         }
-        "wind" => Some("disturbance".to_string()),
+        "wind" | "drag" => Some("disturbance".to_string()),
         _ => None,
     };
     match key {
@@ -77,12 +77,14 @@ pub fn dispatch<V: Visit>(plan: &Plan, spec: &RunSpec, v: V) -> Result<V::Output
                 PlantKind::Rope => {
                     let p = RopePlant::new(model)
                         .and_then(|p| p.with_wind(plan.wind()))
+                        .and_then(|p| p.with_drag(plan.drag()))
                         .map_err(param)?;
                     v.visit(&p, &ctrl, RopeState::from_load(&model, &s0))
                 }
                 PlantKind::Quadrotor => {
                     let p = Quadrotor::new(model, plan.attitude())
                         .and_then(|p| p.with_wind(plan.wind()))
+                        .and_then(|p| p.with_drag(plan.drag()))
                         .map_err(param)?;
                     let x0 = QuadrotorState::from_load(&model, &s0, cfg.initial.yaw);
                     v.visit(&p, &ctrl, x0)

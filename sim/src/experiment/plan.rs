@@ -221,6 +221,15 @@ impl Plan {
             SystemKind::LoadTeam => true,
             _ => false,
         };
+        if cfg.disturbance.has_drag() && cfg.system == SystemKind::LoadTeam {
+            return Err(ExperimentError::invalid(
+                "disturbance.drag_load",
+                "`[disturbance] wind_speed`, `drag_load`, `drag_vehicle` (the air's drag) are \
+                 for the plants of one vehicle and its load (rope, quadrotor, rotors), not \
+                 system `load_team`"
+                    .to_string(),
+            ));
+        }
         if cfg.disturbance.is_active() && !has_rope {
             return Err(ExperimentError::invalid(
                 "disturbance",
@@ -554,6 +563,12 @@ impl Plan {
         self.cfg.disturbance.wind()
     }
 
+    /// The plant's drag in the air's velocity (`[disturbance] wind_speed`, `drag_load`,
+    /// `drag_vehicle`).
+    pub(crate) fn drag(&self) -> crate::Drag {
+        self.cfg.disturbance.drag()
+    }
+
     pub fn rotors(&self) -> Rotors {
         rotors_of(&self.cfg)
     }
@@ -570,6 +585,7 @@ impl Plan {
         let plant = if disturbed {
             RotorQuad::new(self.plant_model(), inertia, rotors)
                 .and_then(|p| p.with_wind(self.wind()))
+                .and_then(|p| p.with_drag(self.drag()))
         } else {
             RotorQuad::new(self.rope_model(), inertia, rotors)
         };

@@ -381,7 +381,7 @@ fn sum_of(runs: &[Value], key: &str) -> Value {
 fn disturbance_json(st: &Plan) -> Value {
     let d = &st.cfg.disturbance;
     let plant = st.plant_model();
-    json!({
+    let mut out = json!({
         "wind_load_n": d.wind_load,
         "wind_vehicle_n": d.wind_vehicle,
         "gust_load_n": d.gust_load,
@@ -396,7 +396,14 @@ fn disturbance_json(st: &Plan) -> Value {
         "plant_mass_scale": {"m_l": d.plant_mass_scale[0], "m": d.plant_mass_scale[1]},
         "plant_masses_kg": {"m_l": plant.m_l, "m": plant.m},
         "model_masses_kg": {"m_l": st.cfg.physical.m_l, "m": st.cfg.physical.m},
-    })
+    });
+    // Only with drag: the files of the runs without it stay as they were.
+    if d.has_drag() {
+        out["wind_speed_m_s"] = json!(d.wind_speed);
+        out["drag_kg_m"] = json!({"load": d.drag_load, "vehicle": d.drag_vehicle});
+        out["drag_model"] = json!("F = −c ‖v − w‖ (v − w) on each body, c = ½ ρ C_d A");
+    }
+    out
 }
 
 /// How the rows of the CSV, the plots and the metrics were taken: every n-th control step,

@@ -316,5 +316,13 @@ pub fn values(e: &Experiment) -> Result<(), ExperimentError> {
     check("disturbance.push_vehicle", start, NonNegative, 1e6)?;
     check("disturbance.push_vehicle", duration, NonNegative, 1e6)?;
     each("disturbance.push_vehicle", &d.push_vehicle, Any, MASS)?;
+    each("disturbance.wind_speed", &d.wind_speed, Any, RATE)?;
+    check("disturbance.drag_load", d.drag_load, NonNegative, MASS)?;
+    check(
+        "disturbance.drag_vehicle",
+        d.drag_vehicle,
+        NonNegative,
+        MASS,
+    )?;
     Ok(())
 }

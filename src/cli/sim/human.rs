@@ -113,7 +113,8 @@ fn disturbance(s: &mut Lines, d: &Value) {
         && d["wind_vehicle_n"] == json!([0.0, 0.0, 0.0])
         && d["gust_load_n"].as_f64() == Some(0.0)
         && d["gust_vehicle_n"].as_f64() == Some(0.0)
-        && d["plant_mass_scale"] == json!({"m_l": 1.0, "m": 1.0});
+        && d["plant_mass_scale"] == json!({"m_l": 1.0, "m": 1.0})
+        && d["drag_kg_m"].is_null();
     if !calm && !d.is_null() {
         s.line(
             "disturbance (plant only)",
@@ -127,6 +128,15 @@ fn disturbance(s: &mut Lines, d: &Value) {
                 d["plant_mass_scale"]["m"]
             ),
         );
+        if !d["drag_kg_m"].is_null() {
+            s.line(
+                "drag (plant only)",
+                format!(
+                    "air {} m/s; load {} kg/m, vehicle {} kg/m",
+                    d["wind_speed_m_s"], d["drag_kg_m"]["load"], d["drag_kg_m"]["vehicle"]
+                ),
+            );
+        }
     }
 }
 
