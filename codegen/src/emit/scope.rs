@@ -345,10 +345,8 @@ fn register_order(items: &[Id], after: &HashMap<Id, Vec<Id>>) -> Vec<Id> {
             key[i] = Some(k);
             ready.insert(k);
         };
-    for i in 0..n {
-        if users[i] == 0 {
-            make_ready(i, &live, &mut key, &mut ready);
-        }
+    for (i, _) in users.iter().enumerate().filter(|(_, &u)| u == 0) {
+        make_ready(i, &live, &mut key, &mut ready);
     }
     let mut out = Vec::with_capacity(n);
     while let Some((_, _, _, i)) = ready.pop_first() {
