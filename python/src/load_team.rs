@@ -15,7 +15,6 @@ use pyo3::types::PyDict;
 use slung_runtime::load_team::{self as lt, Interface, TeamController};
 use slung_runtime::{ParamError, PositionLaw};
 
-
 /// The names of the team's interfaces (`slung.TEAM_INTERFACES`).
 pub fn interface_names() -> Vec<&'static str> {
     Interface::ALL.iter().map(|i| i.name()).collect()
