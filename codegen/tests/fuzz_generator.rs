@@ -155,10 +155,16 @@ fn token_stream() -> impl Strategy<Value = String> {
 }
 
 fn mutated_case() -> impl Strategy<Value = (usize, Vec<Mutation>)> {
-    (0usize..6).prop_flat_map(|which| (Just(which), prop::collection::vec(mutation(6000), 1..4)))
+    let files = originals().len();
+    (0..files).prop_flat_map(|which| (Just(which), prop::collection::vec(mutation(6000), 1..4)))
 }
 
-/// A mutated file among all the others (so references across files still resolve).
+/// The family of several vehicles: no other derivation refers to it, and it is half of what
+/// the generator emits, so a case that mutates another file generates without it.
+const TEAM_FILE: &str = "load_team.rs";
+
+/// A mutated file among the others it may refer to (so references across files still
+/// resolve): all of them, but the team's family unless it is the one mutated.
 fn run_mutated(which: usize, ms: &[Mutation]) -> Result<(), TestCaseError> {
     let mut files = originals();
     let k = which % files.len();
@@ -167,16 +173,47 @@ fn run_mutated(which: usize, ms: &[Mutation]) -> Result<(), TestCaseError> {
         text = apply(&text, m);
     }
     files[k] = SourceFile::new(files[k].path.clone(), text);
+    let mutated_team = files[k].path.ends_with(TEAM_FILE);
+    files.retain(|f| mutated_team || !f.path.ends_with(TEAM_FILE));
     survives(files)
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+/// What `run_mutated` leaves out is a file of the derivations that nothing else needs: the
+/// others generate without it.
+#[test]
+fn the_derivations_generate_without_the_team_family() {
+    let files: Vec<SourceFile> = originals()
+        .into_iter()
+        .filter(|f| !f.path.ends_with(TEAM_FILE))
+        .collect();
+    assert_eq!(
+        files.len() + 1,
+        originals().len(),
+        "{TEAM_FILE} is a derivation"
+    );
+    let gen = generate(files).unwrap();
+    assert!(gen.files.contains_key("load_quadrotor.rs"));
+    assert!(!gen.files.keys().any(|f| f.starts_with("load_team")));
+}
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    // Two halves of the cases, so that the test binary's two threads share them.
     #[test]
     fn mutated_derivations_never_crash((which, ms) in mutated_case()) {
         run_mutated(which, &ms)?;
     }
+
+    #[test]
+    fn mutated_derivations_never_crash_either((which, ms) in mutated_case()) {
+        run_mutated(which, &ms)?;
+    }
+
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
     #[test]
     fn random_token_streams_never_crash(text in token_stream()) {
