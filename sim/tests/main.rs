@@ -4,7 +4,9 @@
 //! Cargo.toml). Run one file's tests with `cargo test -p slung-sim --test sim <file>::`.
 
 mod common;
+mod experiment_config;
 mod experiment_estimation;
+mod experiment_guarantees;
 mod experiment_team;
 mod experiment_validation;
 mod experiment_waypoints;
@@ -20,3 +22,4 @@ mod sim_team;
 mod sim_trajectory;
 mod sim_waypoints;
 mod sim_wind;
+mod sweep_random;

@@ -27,7 +27,7 @@
 pub mod channels;
 pub mod config;
 mod dispatch;
-mod guarantees;
+pub mod guarantees;
 pub mod plan;
 mod record;
 mod sizing;
