@@ -40,6 +40,27 @@ pub fn param(py: Python<'_>, e: ParamError) -> PyErr {
 }
 
 /// A parameter refused before it reaches the runtime (a shaping set or interface name).
+/// The interface named `name` among `all` (a runtime's `Interface::ALL`, spelt by `name_of`),
+/// else `slung.ParamError` naming `interface` and listing the names.
+pub fn interface_named<I: Copy>(
+    py: Python<'_>,
+    all: &[I],
+    name_of: fn(I) -> &'static str,
+    name: &str,
+) -> PyResult<I> {
+    all.iter()
+        .copied()
+        .find(|&i| name_of(i) == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|&i| name_of(i)).collect();
+            param_name(
+                py,
+                "interface",
+                format!("unknown interface `{name}` ({})", names.join(", ")),
+            )
+        })
+}
+
 pub fn param_name(py: Python<'_>, name: &str, message: String) -> PyErr {
     let attrs = [
         ("name", obj(py, name)),

@@ -17,16 +17,7 @@ pub fn interface_names() -> Vec<&'static str> {
 }
 
 fn interface(py: Python<'_>, name: &str) -> PyResult<Interface> {
-    Interface::from_name(name).ok_or_else(|| {
-        errors::param_name(
-            py,
-            "interface",
-            format!(
-                "unknown interface `{name}` ({})",
-                interface_names().join(" or ")
-            ),
-        )
-    })
+    errors::interface_named(py, &Interface::ALL, Interface::name, name)
 }
 
 command_class! {
